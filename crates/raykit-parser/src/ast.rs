@@ -1,0 +1,419 @@
+//! The typed syntax tree. Every node keeps the span it was read from (where
+//! the user sees it: for macro output, the macro use). Values are as
+//! written; names are not resolved here (that is the scene model's job).
+//! Items that could not be read are kept as `Invalid` where dropping them
+//! would make later stages report false errors.
+
+use raykit_span::Span;
+
+#[derive(Clone, PartialEq, Debug, Default)]
+pub struct File {
+    pub items: Vec<Item>,
+}
+
+/// A name or a file name, as written.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Name {
+    pub text: Box<str>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum UnaryOp {
+    Neg,
+    Plus,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum BinaryOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Mod,
+    Pow,
+}
+
+/// A numeric argument: a signed number, or a parenthesised expression and
+/// everything inside it.
+#[derive(Clone, PartialEq, Debug)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum ExprKind {
+    Number(f64),
+    /// A name inside parentheses: a `define` variable or a builtin
+    /// (`pi`, `dtor`, `rtod`, `time`, `frame`).
+    Var(Box<Name>),
+    Unary(UnaryOp, Box<Expr>),
+    Binary(BinaryOp, Box<[Expr; 2]>),
+    /// `sin(x)`, `hypot(a, b)`, `linear(t0, v0, t1, v1)`, ...
+    Call(Box<Call>),
+    Paren(Box<Expr>),
+    /// Could not be read; a diagnostic has been reported.
+    Invalid,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Call {
+    pub function: Name,
+    pub args: Vec<Expr>,
+}
+
+/// Three numbers: a point, a direction or a colour.
+#[derive(Clone, PartialEq, Debug)]
+pub struct Vector(pub [Expr; 3]);
+
+pub type Color = Vector;
+
+impl Vector {
+    pub fn span(&self) -> Span {
+        self.0[0].span.join(self.0[2].span)
+    }
+}
+
+/// A light's or cutoff's brightness: one number means grey.
+#[derive(Clone, PartialEq, Debug)]
+pub enum Intensity {
+    Grey(Expr),
+    Color(Color),
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Item {
+    pub kind: ItemKind,
+    /// The leading keyword (`sphere`, `fov`, ...).
+    pub keyword: Span,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum ItemKind {
+    Eyep { position: Vector, transforms: Vec<Transform> },
+    Lookp(Vector),
+    Up(Vector),
+    Fov { horizontal: Expr, vertical: Option<Expr> },
+    Aperture(Expr),
+    Focaldist(Expr),
+    Eyesep(Expr),
+    /// `screen` or its synonym `resolution`.
+    Screen { x: Expr, y: Expr },
+    Window { min_x: Expr, max_x: Expr, min_y: Expr, max_y: Expr },
+    Crop { left: Expr, right: Expr, bottom: Expr, top: Expr },
+    Report { verbose: bool, quiet: bool, lines: Option<Expr>, file: Option<Name> },
+    Maxdepth(Expr),
+    /// `jitter`: Some(true), `nojitter`: Some(false).
+    Sample { samples: Expr, jitter: Option<bool> },
+    Filter { kind: FilterKind, width: Option<Expr> },
+    Contrast(Color),
+    Cutoff(Intensity),
+    Background(Color),
+    Shadowtransp,
+    Outfile(Name),
+    Frames(Expr),
+    Starttime(Expr),
+    Shutter(Expr),
+    Framelength(Expr),
+    Print(Expr),
+    Define { name: Name, value: Expr },
+    Light(Light),
+    Atmosphere(Atmosphere),
+    SurfaceDef(SurfaceDef),
+    ApplySurf(Surface),
+    NameDef(NameDef),
+    Instance(Instance),
+    /// An item that could not be read; a diagnostic has been reported.
+    Invalid,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum FilterKind {
+    Box,
+    Gauss,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Light {
+    pub intensity: Intensity,
+    pub kind: LightKind,
+    /// The light type keyword (`point`, `spot`, ...).
+    pub kind_span: Span,
+    pub noshadow: bool,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum LightKind {
+    Ambient,
+    Point { position: Vector },
+    Directional { direction: Vector },
+    Extended { radius: Expr, position: Vector },
+    Spot { from: Vector, to: Vector, falloff: Expr, angles: Option<(Expr, Expr)> },
+    Area { corner: Vector, u_corner: Vector, u_samples: Expr, v_corner: Vector, v_samples: Expr },
+}
+
+/// `surface NAME [Surface]`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct SurfaceDef {
+    pub name: Name,
+    pub surface: Option<Surface>,
+}
+
+/// A surface where one is used: a named one, `cursurf`, or inline
+/// components, each optionally modified by the components that follow.
+#[derive(Clone, PartialEq, Debug)]
+pub struct Surface {
+    pub base: SurfaceBase,
+    pub components: Vec<SurfaceComponent>,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum SurfaceBase {
+    Named(Name),
+    Cursurf(Span),
+    Inline,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct SurfaceComponent {
+    pub kind: SurfaceComponentKind,
+    pub keyword: Span,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum SurfaceComponentKind {
+    Ambient(Color),
+    Diffuse(Color),
+    Specular(Color),
+    Body(Color),
+    Specpow(Expr),
+    /// `reflect` or `reflective`.
+    Reflect(Expr),
+    /// `transp` or `transparent`.
+    Transp(Expr),
+    Index(Expr),
+    Extinct(Expr),
+    /// `translu` or `translucency`: strength, colour, specular exponent.
+    Translu { strength: Expr, color: Color, specpow: Expr },
+    Noshadow,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Atmosphere {
+    pub index: Option<Expr>,
+    pub effects: Vec<Effect>,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Effect {
+    pub kind: EffectKind,
+    pub keyword: Span,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum EffectKind {
+    Mist { color: Color, thinness: Color, zero: Expr, scale: Expr },
+    Fog { color: Color, thinness: Color },
+    Fogdeck {
+        altitude: Expr,
+        offset: Expr,
+        scale: Vector,
+        chaos_scale: Expr,
+        octaves: Expr,
+        color: Color,
+        thinness: Color,
+    },
+}
+
+/// `name NAME Instance`: defines a named object, which is not drawn itself.
+#[derive(Clone, PartialEq, Debug)]
+pub struct NameDef {
+    pub name: Name,
+    pub instance: Instance,
+}
+
+/// An object with the transforms and textures written after it.
+#[derive(Clone, PartialEq, Debug)]
+pub struct Instance {
+    pub object: Object,
+    pub transforms: Vec<Transform>,
+    pub textures: Vec<Texture>,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Object {
+    pub kind: ObjectKind,
+    pub keyword: Span,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum ObjectKind {
+    Primitive { surface: Option<Surface>, primitive: Primitive },
+    Aggregate(Aggregate),
+    /// `object [Surface] NAME`: an instance of a named object.
+    Reference { surface: Option<Surface>, name: Name },
+    /// A primitive whose arguments could not be read; its surface is kept
+    /// so that the surface still counts as used.
+    Invalid { surface: Option<Surface> },
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Aggregate {
+    pub kind: AggregateKind,
+    /// Only surface definitions, `applysurf`, named objects and instances.
+    pub items: Vec<Item>,
+    /// The `end` keyword; `None` when the file ended first.
+    pub end: Option<Span>,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum AggregateKind {
+    List,
+    Grid { x: Expr, y: Expr, z: Expr },
+    Union,
+    Intersect,
+    Difference,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum Primitive {
+    Sphere { radius: Expr, center: Vector },
+    Box { low: Vector, high: Vector },
+    Plane { point: Vector, normal: Vector },
+    Disc { radius: Expr, center: Vector, normal: Vector },
+    Cylinder { radius: Expr, base: Vector, apex: Vector },
+    Cone { base_radius: Expr, base: Vector, apex_radius: Expr, apex: Vector },
+    Torus { swept_radius: Expr, tube_radius: Expr, center: Vector, up: Vector },
+    /// Flat triangle.
+    Triangle { vertices: Box<[Vector; 3]> },
+    /// Phong-shaded triangle: a vertex and a normal, three times.
+    PhongTriangle { vertices: Box<[(Vector, Vector); 3]> },
+    /// Vertex, normal and (u, v), three times.
+    TriangleUv { vertices: Box<[UvVertex; 3]> },
+    /// `polygon` or `poly`.
+    Polygon { vertices: Vec<Vector> },
+    Blob { threshold: Expr, elements: Vec<BlobElement> },
+    Heightfield { file: Name },
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct UvVertex {
+    pub position: Vector,
+    pub normal: Vector,
+    pub uv: [Expr; 2],
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct BlobElement {
+    pub strength: Expr,
+    pub radius: Expr,
+    pub center: Vector,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Transform {
+    pub kind: TransformKind,
+    pub keyword: Span,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum TransformKind {
+    Translate(Vector),
+    Scale(Vector),
+    /// Axis, then the angle in degrees.
+    Rotate { axis: Vector, angle: Expr },
+    /// A 3x3 matrix row by row, and an optional translation.
+    Matrix { rows: Box<[Expr; 9]>, translation: Option<Box<Vector>> },
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Texture {
+    pub kind: TextureKind,
+    /// The texture type keyword (`checker`, `image`, ...).
+    pub keyword: Span,
+    pub transforms: Vec<Transform>,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum TextureKind {
+    Checker(Surface),
+    Blotch { blend: Expr, surface: Surface },
+    Bump { scale: Expr },
+    Marble { colormap: Option<Name> },
+    Fbm { offset: Expr, scale: Expr, h: Expr, lambda: Expr, octaves: Expr, threshold: Expr, colormap: Option<Name> },
+    FbmBump { offset: Expr, scale: Expr, h: Expr, lambda: Expr, octaves: Expr },
+    Wood,
+    Gloss { glossiness: Expr },
+    Cloud { scale: Expr, h: Expr, lambda: Expr, octaves: Expr, cthresh: Expr, lthresh: Expr, transcale: Expr },
+    Sky { scale: Expr, h: Expr, lambda: Expr, octaves: Expr, cthresh: Expr, lthresh: Expr },
+    Stripe { surface: Surface, width: Expr, bump: Expr, mapping: Option<Mapping> },
+    Windy {
+        scale: Expr,
+        wind_scale: Expr,
+        chaos_scale: Expr,
+        bump_scale: Expr,
+        octaves: Expr,
+        tscale: Expr,
+        hscale: Expr,
+        offset: Expr,
+    },
+    Mount { colormap: Name, turbulence: Expr, slope: Expr },
+    Image { file: Name, options: Vec<ImageOption> },
+    /// A texture whose arguments could not be read.
+    Invalid,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct ImageOption {
+    pub kind: ImageOptionKind,
+    pub keyword: Span,
+    pub span: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum ImageOptionKind {
+    Component(Component),
+    /// Note the order: high first.
+    Range { high: Expr, low: Expr },
+    Smooth,
+    Textsurf(Surface),
+    Tile { u: Expr, v: Expr },
+    Map(Mapping),
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Component {
+    Ambient,
+    Diffuse,
+    Body,
+    Specular,
+    Reflect,
+    Transp,
+    Specpow,
+    Bump,
+    Index,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Mapping {
+    pub kind: MappingKind,
+    /// Origin, up (v) axis, u axis; only for the three projections.
+    pub axes: Option<Box<[Vector; 3]>>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum MappingKind {
+    Uv,
+    Spherical,
+    Cylindrical,
+    Planar,
+}

@@ -1,0 +1,48 @@
+//! What the grammar needs to know about the token stream beyond kinds:
+//! each token's text and where the user sees it.
+
+use chumsky::span::SimpleSpan;
+use raykit_lexer::TokenKind;
+use raykit_preprocessor::{PpToken, Preprocessed};
+use raykit_span::{SourceDb, Span};
+
+pub(crate) struct TokenContext<'a> {
+    pub tokens: &'a [PpToken],
+    pub pre: &'a Preprocessed,
+    pub db: &'a SourceDb,
+    /// A zero-width span at the end of the root file, for "found the end".
+    pub end_of_input: Span,
+}
+
+impl<'a> TokenContext<'a> {
+    pub fn text(&self, index: usize) -> &'a str {
+        self.db.text(self.tokens[index].span)
+    }
+
+    pub fn kind(&self, index: usize) -> Option<TokenKind> {
+        self.tokens.get(index).map(|t| t.kind)
+    }
+
+    pub fn site(&self, index: usize) -> Span {
+        match self.tokens.get(index) {
+            Some(token) => self.pre.site(token),
+            None => self.end_of_input,
+        }
+    }
+
+    /// The source span of a range of token indices.
+    pub fn span(&self, range: SimpleSpan) -> Span {
+        if range.end > range.start {
+            self.site(range.start).join(self.site(range.end - 1))
+        } else {
+            let at = self.site(range.start);
+            Span::new(at.file, at.start, at.start)
+        }
+    }
+
+    pub fn number(&self, index: usize) -> f64 {
+        // The lexer only makes Number tokens of digits, '.', and an
+        // exponent, all of which f64 parsing accepts; 1e400 becomes inf.
+        self.text(index).parse().unwrap_or(f64::NAN)
+    }
+}

@@ -1,0 +1,70 @@
+//! chumsky's errors, turned into diagnostics in the user's words.
+
+use chumsky::error::{Rich, RichPattern, RichReason};
+use raykit_diagnostics::Diagnostic;
+use raykit_lexer::TokenKind;
+use raykit_preprocessor::ExpansionId;
+
+use crate::context::TokenContext;
+
+/// "the name `foo`", "`sphere`", "the end of the file".
+pub(crate) fn describe_token(c: &TokenContext<'_>, index: usize) -> String {
+    match c.kind(index) {
+        None => "the end of the file".to_owned(),
+        Some(kind) if kind.is_keyword() => format!("`{}`", c.text(index)),
+        Some(TokenKind::Number) => format!("the number `{}`", c.text(index)),
+        Some(TokenKind::Name) => format!("the name `{}`", c.text(index)),
+        Some(TokenKind::Filename) => format!("the file name `{}`", c.text(index)),
+        Some(kind) => kind.describe().to_owned(),
+    }
+}
+
+fn describe_pattern(pattern: &RichPattern<'_, TokenKind>) -> Option<String> {
+    Some(match pattern {
+        RichPattern::Token(kind) => match kind.keyword_text() {
+            Some(text) => format!("`{text}`"),
+            None => kind.describe().to_owned(),
+        },
+        RichPattern::Label(label) => label.to_string(),
+        RichPattern::Identifier(text) => format!("`{text}`"),
+        RichPattern::EndOfInput => "the end of the file".to_owned(),
+        _ => return None,
+    })
+}
+
+fn list_alternatives(mut items: Vec<String>) -> String {
+    items.dedup();
+    match items.len() {
+        0 => "something else".to_owned(),
+        1 => items.remove(0),
+        n => format!("{} or {}", items[..n - 1].join(", "), items[n - 1]),
+    }
+}
+
+pub(crate) fn to_diagnostic(c: &TokenContext<'_>, error: &Rich<'_, TokenKind>) -> Diagnostic {
+    let at = *error.span();
+    let message = match error.reason() {
+        RichReason::Custom(message) => message.clone(),
+        RichReason::ExpectedFound { expected, .. } => {
+            let mut wanted: Vec<String> = expected.iter().filter_map(describe_pattern).collect();
+            wanted.sort();
+            format!("expected {}, found {}", list_alternatives(wanted), describe_token(c, at.start))
+        }
+    };
+    let mut diagnostic = Diagnostic::error("syntax", c.span(at), message);
+    if let Some(token) = c.tokens.get(at.start) {
+        diagnostic = with_macro_notes(c, diagnostic, token.expansion);
+    }
+    diagnostic
+}
+
+/// Says which macro produced the tokens at fault, outermost use last.
+fn with_macro_notes(c: &TokenContext<'_>, mut diagnostic: Diagnostic, expansion: ExpansionId) -> Diagnostic {
+    for step in c.pre.expansion_chain(expansion) {
+        diagnostic = diagnostic.with_related(
+            step.definition,
+            format!("in the expansion of macro `{}`, defined here", step.macro_name),
+        );
+    }
+    diagnostic
+}

@@ -1,0 +1,77 @@
+//! Large, valid scenes for benchmarks: deterministic, so every run and
+//! every machine measures the same bytes.
+
+use std::fmt::Write;
+
+/// A small linear congruential generator: reproducible without a crate.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next_unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn header(out: &mut String, what: &str) {
+    let _ = writeln!(out, "/* raykit benchmark scene: {what} */");
+    out.push_str("eyep 0 -120 60\nlookp 0 0 0\nup 0 0 1\nfov 50\nscreen 512 384\n");
+    out.push_str("light 1 1 1 directional 1 -1 1\n");
+    out.push_str("surface red ambient .1 0 0 diffuse .8 .1 .1 specular .5 .5 .5 specpow 20\n");
+    out.push_str("surface blue ambient 0 0 .1 diffuse .1 .1 .8\n");
+}
+
+/// `count` spheres on a square grid, alternating two surfaces.
+pub fn spheres(count: usize) -> String {
+    let mut out = String::with_capacity(count * 40 + 512);
+    header(&mut out, &format!("{count} spheres in a grid"));
+    let side = (count as f64).sqrt().ceil() as usize;
+    out.push_str("grid 64 64 1\n");
+    for i in 0..count {
+        let (x, y) = ((i % side) as f64, (i / side) as f64);
+        let surface = if i % 2 == 0 { "red" } else { "blue" };
+        let _ = writeln!(
+            out,
+            "\tsphere {surface} 0.4 {:.2} {:.2} 0",
+            x - side as f64 / 2.0,
+            y - side as f64 / 2.0
+        );
+    }
+    out.push_str("end\n");
+    out
+}
+
+/// `count` flat triangles with six-decimal coordinates: about 120 bytes
+/// each, so 100,000 make a scene of about 12 MB.
+pub fn triangles(count: usize) -> String {
+    let mut out = String::with_capacity(count * 125 + 512);
+    header(&mut out, &format!("{count} triangles"));
+    let mut random = Lcg(0x5eed);
+    out.push_str("list\n");
+    for _ in 0..count {
+        out.push_str("triangle red");
+        for _ in 0..9 {
+            let _ = write!(out, " {:.6}", random.next_unit() * 200.0 - 100.0);
+        }
+        out.push('\n');
+    }
+    out.push_str("end\n");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_are_as_promised() {
+        let t = triangles(1000);
+        assert!((110_000..135_000).contains(&t.len()), "{}", t.len());
+        assert_eq!(t.matches("triangle").count(), 1000);
+        assert_eq!(spheres(100).matches("sphere ").count(), 100);
+        assert_eq!(triangles(10), triangles(10), "deterministic");
+    }
+}
