@@ -44,7 +44,7 @@ pub fn spheres(count: usize) -> String {
     out
 }
 
-/// `count` flat triangles with six-decimal coordinates: about 120 bytes
+/// `count` flat triangles with seven-decimal coordinates: about 120 bytes
 /// each, so 100,000 make a scene of about 12 MB.
 pub fn triangles(count: usize) -> String {
     let mut out = String::with_capacity(count * 125 + 512);
@@ -54,7 +54,7 @@ pub fn triangles(count: usize) -> String {
     for _ in 0..count {
         out.push_str("triangle red");
         for _ in 0..9 {
-            let _ = write!(out, " {:.6}", random.next_unit() * 200.0 - 100.0);
+            let _ = write!(out, " {:.7}", random.next_unit() * 600.0 - 300.0);
         }
         out.push('\n');
     }
@@ -69,8 +69,8 @@ mod tests {
     #[test]
     fn sizes_are_as_promised() {
         let t = triangles(1000);
-        assert!((110_000..135_000).contains(&t.len()), "{}", t.len());
-        assert_eq!(t.matches("triangle").count(), 1000);
+        assert!((115_000..130_000).contains(&t.len()), "{}", t.len());
+        assert_eq!(t.matches("\ntriangle ").count(), 1000);
         assert_eq!(spheres(100).matches("sphere ").count(), 100);
         assert_eq!(triangles(10), triangles(10), "deterministic");
     }

@@ -1,0 +1,84 @@
+//! One call from a scene's text to everything raykit knows about it. The
+//! CLI and the language server both stand on [`analyze`]; neither runs the
+//! stages itself.
+
+use std::path::{Path, PathBuf};
+
+use raykit_diagnostics::Diagnostic;
+use raykit_parser::Parse;
+use raykit_preprocessor::{FileLoader, Preprocessed};
+use raykit_scene::{BuildOptions, SceneBuild};
+use raykit_span::{FileId, SourceDb, SourceFile};
+
+pub use raykit_preprocessor::{DiskLoader, Limits, Options as PreprocessOptions};
+
+#[derive(Clone, Debug, Default)]
+pub struct AnalysisOptions {
+    pub preprocess: PreprocessOptions,
+    pub build: BuildOptions,
+}
+
+/// Every stage's output for one root file.
+#[derive(Debug)]
+pub struct Analysis {
+    pub db: SourceDb,
+    pub root: FileId,
+    pub preprocessed: Preprocessed,
+    pub parse: Parse,
+    pub scene: SceneBuild,
+}
+
+impl Analysis {
+    /// All diagnostics of all stages, in file and position order.
+    pub fn diagnostics(&self) -> Vec<&Diagnostic> {
+        let mut all: Vec<&Diagnostic> = self
+            .preprocessed
+            .diagnostics
+            .iter()
+            .chain(&self.parse.diagnostics)
+            .chain(&self.scene.diagnostics)
+            .collect();
+        all.sort_by_key(|d| (d.span.file != self.root, d.span.file, d.span.start));
+        all
+    }
+
+    pub fn error_count(&self) -> usize {
+        self.diagnostics().iter().filter(|d| d.is_error()).count()
+    }
+}
+
+/// Analyses a scene whose text is already in hand (a buffer, stdin).
+/// `path` places it in the file system so that includes resolve.
+pub fn analyze(
+    name: &str,
+    path: Option<PathBuf>,
+    bytes: Vec<u8>,
+    options: &AnalysisOptions,
+    loader: &dyn FileLoader,
+) -> Analysis {
+    let mut db = SourceDb::new();
+    let root = db.add(SourceFile::from_bytes(name, path, bytes));
+    let preprocessed = raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
+    let parse = raykit_parser::parse(&preprocessed, &db, root);
+    let scene = raykit_scene::build(&parse.file, &options.build);
+    Analysis {
+        db,
+        root,
+        preprocessed,
+        parse,
+        scene,
+    }
+}
+
+/// Reads `path` and analyses it.
+pub fn analyze_path(path: &Path, options: &AnalysisOptions) -> std::io::Result<Analysis> {
+    let loader = DiskLoader;
+    let bytes = loader.load(path)?;
+    Ok(analyze(
+        &path.display().to_string(),
+        Some(path.to_path_buf()),
+        bytes,
+        options,
+        &loader,
+    ))
+}

@@ -1,0 +1,66 @@
+//! `raykit check` end to end on large generated scenes: throughput and peak
+//! memory of the real binary, one fresh process per run.
+//!
+//! Run with `cargo bench -p raykit-cli --bench check`; the figures go into
+//! the README.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const RUNS: usize = 7;
+
+struct Measurement {
+    wall: Duration,
+    peak_rss_kib: i64,
+}
+
+/// Runs the binary once and reads its peak resident set from `wait4`, which
+/// reports that child alone.
+fn run_once(binary: &Path, scene: &Path) -> Measurement {
+    let start = Instant::now();
+    let child = Command::new(binary)
+        .arg("check")
+        .arg(scene)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("raykit runs");
+    let mut status = 0;
+    // SAFETY: an all-zero rusage is a valid value for wait4 to overwrite.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: the pid is our own child, not yet waited for; both pointers are valid.
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
+    let wall = start.elapsed();
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
+    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "check failed on {}", scene.display());
+    Measurement {
+        wall,
+        peak_rss_kib: usage.ru_maxrss,
+    }
+}
+
+fn main() {
+    let binary = Path::new(env!("CARGO_BIN_EXE_raykit"));
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scenes = [
+        ("100k spheres in a grid", raykit_scenegen::spheres(100_000)),
+        ("100k triangles", raykit_scenegen::triangles(100_000)),
+    ];
+    println!("| scene | size | median time | throughput | peak memory | memory / size |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    for (name, text) in scenes {
+        let path = dir.path().join("scene.ray");
+        std::fs::write(&path, &text).expect("write scene");
+        let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &path)).collect();
+        runs.sort_by_key(|m| m.wall);
+        let median = &runs[RUNS / 2];
+        let megabytes = text.len() as f64 / 1e6;
+        let peak_mb = runs.iter().map(|m| m.peak_rss_kib).max().unwrap_or(0) as f64 * 1024.0 / 1e6;
+        println!(
+            "| {name} | {megabytes:.1} MB | {:.0} ms | {:.0} MB/s | {peak_mb:.0} MB | {:.1}x |",
+            median.wall.as_secs_f64() * 1e3,
+            megabytes / median.wall.as_secs_f64(),
+            peak_mb / megabytes,
+        );
+    }
+}

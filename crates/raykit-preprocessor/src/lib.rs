@@ -1,0 +1,656 @@
+//! The built-in C preprocessor. Rayshade pipes every scene through cpp
+//! before its own parser sees it; [`preprocess`] does the same work without
+//! an external cpp: it follows `#include`s, expands macros, evaluates the
+//! `#if` family and hands back the significant tokens rayshade's parser
+//! would see, each mapped to where its characters are written and to the
+//! macro expansion that produced it.
+//!
+//! Tokens in scene text are the rayshade lexer's ([`raykit_lexer::lex`]);
+//! directive lines are read with C's rules (identifiers, integer literals,
+//! `==`, `"file"`, ...), since that is the language cpp speaks there.
+
+mod condition;
+mod directive;
+mod expand;
+mod files;
+mod macros;
+mod scan;
+
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use raykit_diagnostics::Diagnostic;
+pub use raykit_lexer::TokenKind;
+use raykit_span::{FileId, SourceDb, SourceFile, Span};
+use rustc_hash::FxHashMap;
+
+use expand::{Context, Item, Mode};
+use files::{FileFrame, Lexeme};
+use macros::MacroTable;
+
+/// A significant token after preprocessing. Its text is `db.text(tok.span)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PpToken {
+    pub kind: TokenKind,
+    /// Where the token's characters are written: in a file as read, inside a
+    /// `#define` body, in a macro argument at the use site, or in the
+    /// synthetic `<command line>` file for `-D` macros.
+    pub span: Span,
+    /// The macro expansion that produced this token, or [`ExpansionId::NONE`].
+    pub expansion: ExpansionId,
+}
+
+/// Index into [`Preprocessed::expansions`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ExpansionId(pub u32);
+
+impl ExpansionId {
+    pub const NONE: ExpansionId = ExpansionId(u32::MAX);
+
+    pub fn is_none(self) -> bool {
+        self == Self::NONE
+    }
+
+    fn index(self) -> Option<usize> {
+        (!self.is_none()).then_some(self.0 as usize)
+    }
+}
+
+/// One use of a macro.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Expansion {
+    pub macro_name: String,
+    /// The whole use, e.g. `EXPAND(0.7)`; for a use inside another macro's
+    /// body, the use as written there.
+    pub site: Span,
+    /// The macro's name in its `#define`.
+    pub definition: Span,
+    /// The expansion whose output held this use; NONE for written text.
+    pub parent: ExpansionId,
+}
+
+/// One `#define`, or one `-D` option.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MacroDef {
+    pub name: String,
+    pub name_span: Span,
+    /// The parameter names of a function-like macro; None for object-like.
+    pub params: Option<Vec<String>>,
+    /// The whole directive line.
+    pub directive: Span,
+}
+
+/// One `#include` directive that was obeyed (not skipped).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Include {
+    /// The whole `#include` line.
+    pub directive: Span,
+    /// The file name as written, without its quotes or angle brackets.
+    pub path_span: Span,
+    pub requested: String,
+    /// The file read; None when it was not found, could not be read, or
+    /// was refused (an include cycle, a limit).
+    pub resolved: Option<FileId>,
+}
+
+/// What rayshade's parser would see, and how it got there.
+#[derive(Clone, Debug, Default)]
+pub struct Preprocessed {
+    /// The file that was preprocessed.
+    pub root: FileId,
+    pub tokens: Vec<PpToken>,
+    pub expansions: Vec<Expansion>,
+    pub includes: Vec<Include>,
+    /// Every `#define` seen (and every `-D`), in order.
+    pub macros: Vec<MacroDef>,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Preprocessed {
+    /// Where the user sees a token: its own span for written tokens; for
+    /// macro output, the site of the outermost expansion.
+    pub fn site(&self, token: &PpToken) -> Span {
+        self.expansion_chain(token.expansion)
+            .last()
+            .map_or(token.span, |outermost| outermost.site)
+    }
+
+    /// The chain of expansions from innermost to outermost.
+    pub fn expansion_chain(&self, id: ExpansionId) -> impl Iterator<Item = &Expansion> {
+        let mut next = id.index();
+        std::iter::from_fn(move || {
+            let index = next?;
+            let expansion = self.expansions.get(index)?;
+            // A parent is always recorded before its children, so the chain
+            // only walks backwards; anything else would be a hand-made loop.
+            next = expansion.parent.index().filter(|&parent| parent < index);
+            Some(expansion)
+        })
+    }
+
+    pub fn expansion(&self, id: ExpansionId) -> Option<&Expansion> {
+        self.expansions.get(id.index()?)
+    }
+
+    /// The include directive that pulled `file` in (None for the root).
+    pub fn included_from(&self, file: FileId) -> Option<&Include> {
+        self.includes
+            .iter()
+            .find(|include| include.resolved == Some(file))
+    }
+
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(Diagnostic::is_error)
+    }
+}
+
+/// Reads the files that `#include` names. The language server supplies one
+/// that prefers unsaved editor buffers to the disk.
+pub trait FileLoader {
+    fn load(&self, path: &Path) -> io::Result<Vec<u8>>;
+
+    /// The file's size if it can be known without reading it, so that an
+    /// oversized file is refused before it is read.
+    fn file_size(&self, _path: &Path) -> Option<u64> {
+        None
+    }
+}
+
+/// Reads files from the file system.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DiskLoader;
+
+impl FileLoader for DiskLoader {
+    fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
+        std::fs::read(path)
+    }
+
+    fn file_size(&self, path: &Path) -> Option<u64> {
+        std::fs::metadata(path).ok().map(|metadata| metadata.len())
+    }
+}
+
+/// Bounds that keep hostile or broken input from hanging the preprocessor
+/// or exhausting memory. Each one, when hit, is an error that names it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Limits {
+    pub max_include_depth: usize,
+    /// Total output tokens; macro substitution work is held to the same
+    /// number separately.
+    pub max_expanded_tokens: usize,
+    /// Macro expansions nested inside one another (this also bounds the
+    /// preprocessor's own recursion, so keep it in the hundreds).
+    pub max_expansion_depth: usize,
+    pub max_file_size: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_include_depth: 64,
+            max_expanded_tokens: 50_000_000,
+            max_expansion_depth: 256,
+            max_file_size: 256 * 1024 * 1024,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// `-D NAME[=VALUE]`; no value means 1. NAME may be `F(x)` for a
+    /// function-like macro, as with cpp.
+    pub defines: Vec<(String, Option<String>)>,
+    /// `-I` directories, searched in order.
+    pub include_dirs: Vec<PathBuf>,
+    pub limits: Limits,
+}
+
+/// Preprocesses `root` (already in `db`). Included files and the
+/// `<command line>` file of `-D` macros are added to `db`.
+pub fn preprocess(
+    db: &mut SourceDb,
+    root: FileId,
+    options: &Options,
+    loader: &dyn FileLoader,
+) -> Preprocessed {
+    Preprocessor::new(db, options, loader).run(root)
+}
+
+/// A token inside the preprocessor: a [`PpToken`] plus cpp's "painted"
+/// mark, set on a macro name met inside its own expansion so that it is
+/// never expanded again, wherever it travels.
+#[derive(Clone, Copy, Debug)]
+struct Tok {
+    kind: TokenKind,
+    painted: bool,
+    span: Span,
+    expansion: ExpansionId,
+}
+
+impl Tok {
+    fn written(kind: TokenKind, span: Span) -> Tok {
+        Tok {
+            kind,
+            painted: false,
+            span,
+            expansion: ExpansionId::NONE,
+        }
+    }
+}
+
+/// An error found deep in a directive, small enough to pass back through
+/// `Result`s; it becomes a [`Diagnostic`] when reported.
+#[derive(Debug)]
+struct Problem {
+    code: &'static str,
+    span: Span,
+    message: String,
+}
+
+impl Problem {
+    fn new(code: &'static str, span: Span, message: impl Into<String>) -> Self {
+        Problem {
+            code,
+            span,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<Problem> for Diagnostic {
+    fn from(problem: Problem) -> Self {
+        Diagnostic::error(problem.code, problem.span, problem.message)
+    }
+}
+
+/// Names and keywords: anything cpp would take for an identifier.
+fn is_name_like(kind: TokenKind) -> bool {
+    kind == TokenKind::Name
+        || (TokenKind::KwEyep as u8..=TokenKind::KwPlanar as u8).contains(&(kind as u8))
+}
+
+struct Preprocessor<'a> {
+    db: &'a mut SourceDb,
+    options: &'a Options,
+    loader: &'a dyn FileLoader,
+    out: Preprocessed,
+
+    /// The file being read is last; below it, the files that include it.
+    frames: Vec<FileFrame>,
+    /// Lexed, not yet consumed tokens of the last frame. A batch always ends
+    /// at a directive, so it is empty whenever a frame is pushed or popped.
+    batch: Vec<Lexeme>,
+    batch_pos: usize,
+    /// Every file read in this run, by normalised path.
+    loaded: FxHashMap<PathBuf, FileId>,
+    /// The include that first pulled each file in.
+    first_inclusion: FxHashMap<FileId, usize>,
+
+    macros: MacroTable,
+    /// Macro output waiting to be rescanned, innermost last.
+    contexts: Vec<Context>,
+    spare_buffers: Vec<Vec<Tok>>,
+    /// One token read ahead while looking for a function-like macro's `(`.
+    pushback: Option<Tok>,
+    /// Contexts below this index belong to an enclosing isolated expansion.
+    floor: usize,
+    /// How many isolated expansions (macro arguments, `#if` lines) are
+    /// running; while any is, the end of its tokens is the end of input.
+    isolation: u32,
+    mode: Mode,
+    substituted: usize,
+    depth_limit_reported: bool,
+    invalid_character_reports: FxHashMap<FileId, usize>,
+    /// Set by a runaway-expansion error: everything after it is dropped.
+    stopped: bool,
+}
+
+impl<'a> Preprocessor<'a> {
+    fn new(db: &'a mut SourceDb, options: &'a Options, loader: &'a dyn FileLoader) -> Self {
+        Preprocessor {
+            db,
+            options,
+            loader,
+            out: Preprocessed::default(),
+            frames: Vec::new(),
+            batch: Vec::new(),
+            batch_pos: 0,
+            loaded: FxHashMap::default(),
+            first_inclusion: FxHashMap::default(),
+            macros: MacroTable::default(),
+            contexts: Vec::new(),
+            spare_buffers: Vec::new(),
+            pushback: None,
+            floor: 0,
+            isolation: 0,
+            mode: Mode::Text,
+            substituted: 0,
+            depth_limit_reported: false,
+            invalid_character_reports: FxHashMap::default(),
+            stopped: false,
+        }
+    }
+
+    fn run(mut self, root: FileId) -> Preprocessed {
+        if !self.start(root) {
+            return self.out;
+        }
+        loop {
+            if self.pushback.is_none() && self.drop_finished_contexts() {
+                self.stream_plain_tokens();
+            }
+            match self.next_item() {
+                Item::Token(tok) => {
+                    if let Some(tok) = self.expand_or_keep(tok) {
+                        self.emit(tok);
+                    }
+                }
+                Item::End => {
+                    if self.frames.is_empty() || self.stopped {
+                        break;
+                    }
+                }
+            }
+        }
+        self.out
+    }
+
+    /// Queues the root and the `-D` file; false if the root is refused.
+    fn start(&mut self, root: FileId) -> bool {
+        self.out.root = root;
+        let file = self.db.get(root);
+        let size = file.text.len() as u64;
+        if size > self.file_size_limit() {
+            let message = too_large_message(&file.name, size, self.file_size_limit());
+            self.report(Diagnostic::error(
+                "file-too-large",
+                Span::new(root, 0, 0),
+                message,
+            ));
+            return false;
+        }
+        if let Some(path) = file.path.as_deref() {
+            self.loaded.insert(files::normalize(path), root);
+        }
+        // Scene text runs five to seven bytes a token.
+        self.out.tokens.reserve(file.text.len() / 5);
+        self.push_frame(root, None);
+        self.warn_invalid_utf8(root);
+        if !self.options.defines.is_empty() {
+            let text = command_line_text(&self.options.defines);
+            let id = self
+                .db
+                .add(SourceFile::from_text("<command line>", None, text));
+            // On top of the root, so its definitions come first.
+            self.push_frame(id, None);
+        }
+        true
+    }
+
+    /// Spans are 32-bit, so no file may be larger than that, whatever the
+    /// limit says.
+    fn file_size_limit(&self) -> u64 {
+        self.options.limits.max_file_size.min(u64::from(u32::MAX))
+    }
+
+    fn emit(&mut self, tok: Tok) {
+        if self.out.tokens.len() >= self.options.limits.max_expanded_tokens {
+            let span = self.visible_span(tok.span, tok.expansion);
+            self.report_token_limit(span);
+            return;
+        }
+        if tok.kind == TokenKind::Error {
+            // Written stray characters were reported as read; these come
+            // from a macro body and are reported where the macro is used.
+            self.report_invalid_characters(tok.span, tok.expansion);
+            return;
+        }
+        self.out.tokens.push(PpToken {
+            kind: tok.kind,
+            span: tok.span,
+            expansion: tok.expansion,
+        });
+    }
+
+    fn report_token_limit(&mut self, span: Span) {
+        let limit = self.options.limits.max_expanded_tokens;
+        self.report(
+            Diagnostic::error(
+                "expansion-limit",
+                span,
+                format!("the scene expands to more than {limit} tokens (the max_expanded_tokens limit); preprocessing stopped here"),
+            )
+            .with_note("a macro that uses another macro several times, level upon level, doubles its output at every level"),
+        );
+        self.stopped = true;
+    }
+
+    /// Adds the include chain of the diagnostic's file and stores it.
+    /// After a stop nothing more is said: what follows would be noise.
+    fn report(&mut self, mut diagnostic: Diagnostic) {
+        if self.stopped {
+            return;
+        }
+        let chain = self.include_chain(diagnostic.span.file);
+        if let Some(&innermost) = chain.first() {
+            diagnostic = diagnostic.with_related(innermost, "included here");
+        }
+        for directive in chain {
+            let file = self.db.get(directive.file);
+            let line = file.line_col(directive.start).line + 1;
+            diagnostic
+                .notes
+                .push(format!("included from {}:{line}", file.name));
+        }
+        self.out.diagnostics.push(diagnostic);
+    }
+
+    /// The `#include` lines that lead from the root to `file`, innermost
+    /// first. The files being read now give the exact chain; a file read
+    /// earlier (a macro defined in a header) is placed by its first include.
+    fn include_chain(&self, file: FileId) -> Vec<Span> {
+        let mut chain = Vec::new();
+        if let Some(index) = self.frames.iter().rposition(|frame| frame.file == file) {
+            for frame in self.frames[..=index].iter().rev() {
+                match frame.include {
+                    Some(include) => chain.push(self.out.includes[include].directive),
+                    None => break,
+                }
+            }
+            return chain;
+        }
+        let mut current = file;
+        while let Some(&include) = self.first_inclusion.get(&current) {
+            let directive = self.out.includes[include].directive;
+            if chain.len() > self.options.limits.max_include_depth || chain.contains(&directive) {
+                break;
+            }
+            chain.push(directive);
+            current = directive.file;
+        }
+        chain
+    }
+
+    /// Where the user sees `span`: itself when written, else the site of
+    /// the outermost expansion that produced it.
+    fn visible_span(&self, span: Span, expansion: ExpansionId) -> Span {
+        let mut site = span;
+        let mut next = expansion.index();
+        while let Some(index) = next {
+            let Some(expansion) = self.out.expansions.get(index) else {
+                break;
+            };
+            site = expansion.site;
+            next = expansion.parent.index().filter(|&parent| parent < index);
+        }
+        site
+    }
+
+    fn report_invalid_characters(&mut self, span: Span, expansion: ExpansionId) {
+        let file = self.db.get(span.file);
+        let replaced = file
+            .invalid_bytes
+            .partition_point(|b| b.offset < span.start);
+        let replaced_in_span = file.invalid_bytes[replaced..]
+            .iter()
+            .take_while(|b| b.offset < span.end)
+            .count();
+        if replaced_in_span == span.len() as usize {
+            // Bytes that were not UTF-8 already have their own warning.
+            return;
+        }
+        let reported = self.invalid_character_reports.entry(span.file).or_insert(0);
+        *reported += 1;
+        if *reported > MAX_INVALID_CHARACTER_REPORTS {
+            if *reported == MAX_INVALID_CHARACTER_REPORTS + 1 {
+                let message = "more characters in this file are not part of the scene language; they are not listed";
+                self.report(Diagnostic::error("invalid-character", span, message));
+            }
+            return;
+        }
+        let text = self.db.get(span.file).slice(span);
+        let message = match text.chars().count() {
+            1 => {
+                let c = text.chars().next().unwrap_or('?');
+                format!(
+                    "the character `{}` (U+{:04X}) is not part of the scene language",
+                    c.escape_debug(),
+                    c as u32
+                )
+            }
+            n if n <= 16 => format!(
+                "the characters `{}` are not part of the scene language",
+                text.escape_debug()
+            ),
+            n => format!("{n} characters here are not part of the scene language"),
+        };
+        let mut diagnostic = Diagnostic::error("invalid-character", span, message);
+        if let Some(first) = self
+            .out
+            .expansions
+            .get(expansion.index().unwrap_or(usize::MAX))
+        {
+            let site = self.visible_span(span, expansion);
+            diagnostic = diagnostic.with_related(
+                site,
+                format!("in the expansion of macro `{}`", first.macro_name),
+            );
+        }
+        self.report(diagnostic);
+    }
+
+    fn warn_invalid_utf8(&mut self, id: FileId) {
+        const MAX_WARNINGS: usize = 100;
+        let file = self.db.get(id);
+        let mut runs: Vec<(u32, Vec<u8>)> = Vec::new();
+        for invalid in &file.invalid_bytes {
+            match runs.last_mut() {
+                Some((start, bytes)) if *start + bytes.len() as u32 == invalid.offset => {
+                    bytes.push(invalid.byte)
+                }
+                _ => runs.push((invalid.offset, vec![invalid.byte])),
+            }
+        }
+        let total = runs.len();
+        for (start, bytes) in runs.into_iter().take(MAX_WARNINGS) {
+            let span = Span::new(id, start, start + bytes.len() as u32);
+            let listed: Vec<String> = bytes.iter().take(8).map(|b| format!("0x{b:02X}")).collect();
+            let listed = if bytes.len() > 8 {
+                format!("{} ...", listed.join(" "))
+            } else {
+                listed.join(" ")
+            };
+            let message = if bytes.len() == 1 {
+                format!("byte {listed} is not UTF-8 (a Latin-1 file?); read as `?`")
+            } else {
+                format!(
+                    "bytes {listed} are not UTF-8 (a Latin-1 file?); read as `{}`",
+                    "?".repeat(bytes.len().min(8))
+                )
+            };
+            self.report(Diagnostic::warning("invalid-utf8", span, message));
+        }
+        if total > MAX_WARNINGS {
+            let last = self.db.get(id).invalid_bytes.last().map_or(0, |b| b.offset);
+            let span = Span::new(id, last, last + 1);
+            let message = format!(
+                "{} more runs of bytes that are not UTF-8 are not listed",
+                total - MAX_WARNINGS
+            );
+            self.report(Diagnostic::warning("invalid-utf8", span, message));
+        }
+    }
+
+    fn push_frame(&mut self, file: FileId, include: Option<usize>) {
+        debug_assert!(self.batch_pos == self.batch.len());
+        let text: Arc<str> = Arc::clone(&self.db.get(file).text);
+        self.frames.push(FileFrame::new(file, text, include));
+    }
+}
+
+/// Stray characters listed per file; a binary file would list thousands.
+const MAX_INVALID_CHARACTER_REPORTS: usize = 100;
+
+fn too_large_message(name: &str, size: u64, limit: u64) -> String {
+    format!("`{name}` is {size} bytes, more than the max_file_size limit of {limit} bytes")
+}
+
+/// The text of the synthetic `<command line>` file: one `#define` per -D.
+fn command_line_text(defines: &[(String, Option<String>)]) -> String {
+    let mut text = String::new();
+    for (name, value) in defines {
+        let value = value.as_deref().unwrap_or("1");
+        // One option is one line, whatever it holds.
+        let value = value.replace(['\r', '\n'], " ");
+        text.push_str("#define ");
+        text.push_str(&name.replace(['\r', '\n'], " "));
+        text.push(' ');
+        text.push_str(&value);
+        if value.ends_with('\\') {
+            text.push(' ');
+        }
+        text.push('\n');
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use raykit_lexer::KEYWORDS;
+
+    #[test]
+    fn name_like_is_names_and_keywords() {
+        for &keyword in KEYWORDS {
+            assert!(is_name_like(keyword), "{keyword:?}");
+        }
+        for kind in [
+            TokenKind::Name,
+            TokenKind::Number,
+            TokenKind::Filename,
+            TokenKind::Caret,
+            TokenKind::Error,
+            TokenKind::Directive,
+            TokenKind::LParen,
+        ] {
+            assert_eq!(is_name_like(kind), kind == TokenKind::Name, "{kind:?}");
+        }
+    }
+
+    #[test]
+    fn tokens_stay_small() {
+        assert!(std::mem::size_of::<PpToken>() <= 24);
+        assert!(std::mem::size_of::<Tok>() <= 24);
+    }
+
+    #[test]
+    fn command_line_defines_are_one_line_each() {
+        let text = command_line_text(&[
+            ("A".into(), None),
+            ("B".into(), Some("x\ny".into())),
+            ("C".into(), Some("ends\\".into())),
+        ]);
+        assert_eq!(text, "#define A 1\n#define B x y\n#define C ends\\ \n");
+    }
+}

@@ -1,0 +1,222 @@
+//! The scene model: a Rayshade 4.0 file as rayshade understands it.
+//!
+//! [`build`] turns the parser's syntax tree into a [`Scene`] and the
+//! diagnostics found on the way, and a [`NameIndex`] of every definition
+//! and use of a name.
+//!
+//! # One model for two masters
+//!
+//! The linter wants names, spans and the values as written ("this radius
+//! is 0"); a renderer wants them resolved (defaults filled, surfaces
+//! shared, transformations composed). The scene is both, at the level of
+//! the file: every value is evaluated and every default filled, while
+//! everything keeps the span it came from and records whether it was
+//! written ([`Setting::set_at`], [`Surface::written_at`]). Surfaces live in
+//! an arena and are shared by id; objects form a DAG of nodes in an arena,
+//! with named objects stored once however often they are instantiated.
+//! What a renderer builds from that — flattened instances, bounding
+//! volumes, a BVH — is a lowering step of its own;
+//! [`Scene::for_each_primitive_instance`] is its starting point, giving
+//! every primitive as drawn with its composed transformation and the
+//! surface it is drawn with.
+//!
+//! Animation is kept, not baked: every transform argument or `define` that
+//! varies with time keeps its compiled expression ([`AnimValue`],
+//! [`ExprArena`]) next to its value at the frame the scene was built for,
+//! so a renderer can evaluate it at any ray time for motion blur
+//! ([`Scene::environment`], [`Transform::matrix_at`]).
+//!
+//! # Where rayshade's documentation and program differ
+//!
+//! raykit follows the User's Guide and keeps the program's choices beside
+//! it; [`BuildOptions::convention`] picks which one fills the scene. The
+//! differences are listed in [`convention`]. Both vfov derivations are
+//! always in [`View`].
+//!
+//! # Diagnostics
+//!
+//! Errors (rayshade 4.0 would stop, or compute garbage):
+//! `undefined-name` (with the closest name of the same kind as a fix),
+//! `used-before-definition`, `duplicate-definition` (of a variable or a
+//! predefined name), `varies-with-time` (time in a value that must be
+//! constant), `wrong-argument-count`, `wrong-kind-of-name` (`(sin)`,
+//! `x(2)`), `division-by-zero` (`%` by a number below 1), `invalid-index`
+//! (atmosphere), `integer-out-of-range`, `nesting-too-deep`.
+//! Warnings: `duplicate-definition` (of a surface or object: the later one
+//! counts from there on), `repeated-setting`, `csg-operand-count`,
+//! `empty-aggregate`, `eyep-transform-ignored`, `degenerate-rotation-axis`,
+//! `not-a-finite-number`. Checks of values that rayshade accepts (a zero
+//! radius, a degenerate triangle) are the linter's.
+//!
+//! # Robustness
+//!
+//! No syntax tree makes the build panic: expressions are compiled and run
+//! without recursion, blocks are read with an explicit stack, and objects
+//! nested deeper than [`objects::MAX_NESTING`] are left out with an error,
+//! so consumers may recurse over the tree. NaN and infinities are kept
+//! (and warned about); integers out of range are reported.
+
+pub mod atmosphere;
+mod build;
+pub mod camera;
+pub mod convention;
+pub mod eval;
+pub mod lights;
+pub mod names;
+pub mod objects;
+pub mod settings;
+pub mod surfaces;
+pub mod textures;
+pub mod transform;
+
+#[cfg(test)]
+mod test_ast;
+#[cfg(test)]
+mod tests;
+
+use glam::DVec3;
+use raykit_diagnostics::Diagnostic;
+use raykit_parser::ast;
+
+pub use atmosphere::{Atmosphere, Effect, EffectKind};
+pub use camera::{Camera, View};
+pub use convention::{Convention, Defaults, VfovRule};
+pub use eval::{AnimExprId, AnimValue, ExprArena, TimeEnv, VarId, Variable};
+pub use lights::{Light, LightKind};
+pub use names::{Definition, DefinitionId, NameIndex, NameKind, Reference, Target};
+pub use objects::{
+    Aggregate, AggregateKind, NamedObject, Node, NodeId, NodeKind, ObjectId, Primitive,
+    PrimitiveInstance,
+};
+pub use settings::{Animation, Print, RenderSettings, Setting};
+pub use surfaces::{Attribute, Surface, SurfaceAttributes, SurfaceId, SurfaceOrigin};
+pub use textures::{Texture, TextureKind};
+pub use transform::{StepKind, Transform, TransformStep};
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub struct BuildOptions {
+    /// The frame whose moment animated values are evaluated at.
+    pub frame: u32,
+    pub convention: Convention,
+}
+
+#[derive(Clone, Debug)]
+pub struct SceneBuild {
+    pub scene: Scene,
+    pub diagnostics: Vec<Diagnostic>,
+    pub names: NameIndex,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Scene {
+    pub convention: Convention,
+    pub camera: Camera,
+    pub render: RenderSettings,
+    pub animation: Animation,
+    /// Every light in file order, ambient ones included.
+    pub lights: Vec<Light>,
+    /// The last `light ... ambient`, which is the one used.
+    pub ambient_light: Setting<DVec3>,
+    /// [`SurfaceId::DEFAULT`] first, then the rest in file order.
+    pub surfaces: Vec<Surface>,
+    pub objects: Vec<NamedObject>,
+    pub nodes: Vec<Node>,
+    /// The list of everything instantiated at the top level.
+    pub world: NodeId,
+    pub atmosphere: Atmosphere,
+    pub variables: Vec<Variable>,
+    pub exprs: ExprArena,
+    pub prints: Vec<Print>,
+}
+
+/// Reads `file` into a scene.
+pub fn build(file: &ast::File, options: &BuildOptions) -> SceneBuild {
+    let mut builder = build::Builder::new(options);
+    builder.scene.world = builder.world(&file.items);
+    builder.finish()
+}
+
+impl Scene {
+    fn new(options: &BuildOptions) -> Self {
+        let defaults = Defaults::of(options.convention);
+        Scene {
+            convention: options.convention,
+            camera: Camera::new(defaults),
+            render: RenderSettings::new(defaults),
+            animation: Animation::new(defaults, options.frame),
+            lights: Vec::new(),
+            ambient_light: Setting::default_value(defaults.ambient_light),
+            surfaces: vec![Surface {
+                name: None,
+                origin: SurfaceOrigin::Default,
+                attributes: defaults.default_surface,
+                written_at: [None; Attribute::COUNT],
+                span: Default::default(),
+            }],
+            objects: Vec::new(),
+            nodes: Vec::new(),
+            world: NodeId(0),
+            atmosphere: Atmosphere::new(defaults.atmosphere_index),
+            variables: Vec::new(),
+            exprs: ExprArena::default(),
+            prints: Vec::new(),
+        }
+    }
+
+    pub fn defaults(&self) -> &'static Defaults {
+        Defaults::of(self.convention)
+    }
+
+    pub fn surface(&self, id: SurfaceId) -> &Surface {
+        &self.surfaces[id.0 as usize]
+    }
+
+    /// The camera's derived values for this scene's screen and convention.
+    pub fn view(&self) -> View {
+        self.camera
+            .view(self.render.screen.value, self.defaults().vfov_rule)
+    }
+
+    /// The lights that shine from somewhere: all but ambient ones.
+    pub fn light_sources(&self) -> impl Iterator<Item = &Light> {
+        self.lights
+            .iter()
+            .filter(|light| light.kind != LightKind::Ambient)
+    }
+
+    pub fn light_count(&self) -> usize {
+        self.light_sources().count()
+    }
+
+    /// The directional light rayshade adds when the scene has no light
+    /// source of its own.
+    pub fn fallback_light(&self) -> Option<Light> {
+        if self.light_count() > 0 {
+            return None;
+        }
+        let (intensity, direction) = self.defaults().fallback_light;
+        Some(Light {
+            kind: LightKind::Directional { direction },
+            intensity,
+            casts_shadows: true,
+            span: Default::default(),
+            kind_span: Default::default(),
+        })
+    }
+
+    /// Every variable's value at `time` during `frame`: what animated
+    /// values need to be evaluated there.
+    pub fn environment(&self, frame: u32, time: f64) -> TimeEnv {
+        let mut env = TimeEnv::new(
+            time,
+            f64::from(frame),
+            Vec::with_capacity(self.variables.len()),
+        );
+        let mut stack = Vec::new();
+        for variable in &self.variables {
+            let value = variable.value.at(&self.exprs, &env, &mut stack);
+            env.push_variable(value);
+        }
+        env
+    }
+}

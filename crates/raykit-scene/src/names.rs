@@ -1,0 +1,320 @@
+//! Names and what they refer to.
+//!
+//! rayshade reads a file once, top to bottom: a surface, a named object or
+//! a variable must be defined before it is used, and each use refers to the
+//! definition in force at that point. Surfaces and named objects are global
+//! (one defined inside an aggregate is seen after its `end`); only
+//! `applysurf` is scoped to its aggregate. The three kinds have separate
+//! namespaces: csg.ray has a surface and an object both called `s1`.
+//!
+//! Every definition and every use is recorded with its span in a
+//! [`NameIndex`], for the language server (go to definition, references,
+//! rename) and the linter (unused names).
+
+use raykit_diagnostics::{Diagnostic, Edit, Fix};
+use raykit_parser::ast;
+use raykit_span::{FileId, Span};
+use rustc_hash::FxHashMap;
+
+use crate::eval::{VarId, PREDEFINED_VARIABLES};
+use crate::objects::ObjectId;
+use crate::surfaces::SurfaceId;
+
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub enum NameKind {
+    Surface,
+    Object,
+    Variable,
+}
+
+impl NameKind {
+    pub fn noun(self) -> &'static str {
+        match self {
+            NameKind::Surface => "surface",
+            NameKind::Object => "object",
+            NameKind::Variable => "variable",
+        }
+    }
+}
+
+/// What a definition defines.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum Target {
+    Surface(SurfaceId),
+    Object(ObjectId),
+    Variable(VarId),
+}
+
+impl Target {
+    pub fn kind(self) -> NameKind {
+        match self {
+            Target::Surface(_) => NameKind::Surface,
+            Target::Object(_) => NameKind::Object,
+            Target::Variable(_) => NameKind::Variable,
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct DefinitionId(pub u32);
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Definition {
+    pub name: Box<str>,
+    /// The name where it is defined.
+    pub span: Span,
+    /// The whole defining item (`surface red diffuse 1 0 0`).
+    pub item: Span,
+    pub target: Target,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct Reference {
+    pub kind: NameKind,
+    pub span: Span,
+    /// `None` when the name was not defined at this point.
+    pub definition: Option<DefinitionId>,
+}
+
+/// Every definition and use of a name, in file order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NameIndex {
+    pub definitions: Vec<Definition>,
+    pub references: Vec<Reference>,
+}
+
+/// A name under the cursor.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub enum NameAt<'a> {
+    Definition(DefinitionId, &'a Definition),
+    Reference(&'a Reference),
+}
+
+impl NameIndex {
+    pub fn definition(&self, id: DefinitionId) -> &Definition {
+        &self.definitions[id.0 as usize]
+    }
+
+    pub fn references_to(&self, id: DefinitionId) -> impl Iterator<Item = &Reference> + '_ {
+        self.references
+            .iter()
+            .filter(move |reference| reference.definition == Some(id))
+    }
+
+    /// Definitions that nothing refers to, in file order.
+    pub fn unused(&self) -> impl Iterator<Item = (DefinitionId, &Definition)> + '_ {
+        let mut used = vec![false; self.definitions.len()];
+        for reference in &self.references {
+            if let Some(id) = reference.definition {
+                used[id.0 as usize] = true;
+            }
+        }
+        self.definitions
+            .iter()
+            .enumerate()
+            .filter(move |(i, _)| !used[*i])
+            .map(|(i, definition)| (DefinitionId(i as u32), definition))
+    }
+
+    /// The definition or use whose name covers `offset` in `file`.
+    pub fn at(&self, file: FileId, offset: u32) -> Option<NameAt<'_>> {
+        let covers = |span: &Span| span.file == file && span.start <= offset && offset <= span.end;
+        if let Some((i, definition)) = self
+            .definitions
+            .iter()
+            .enumerate()
+            .find(|(_, d)| covers(&d.span))
+        {
+            return Some(NameAt::Definition(DefinitionId(i as u32), definition));
+        }
+        self.references
+            .iter()
+            .find(|r| covers(&r.span))
+            .map(NameAt::Reference)
+    }
+}
+
+/// A use that found no definition; judged at the end, when it is known
+/// whether a definition comes later.
+struct Unresolved {
+    kind: NameKind,
+    name: Box<str>,
+    span: Span,
+    /// How many definitions existed when the name was used: the ones a
+    /// fix may suggest.
+    definitions_before: usize,
+}
+
+/// The names in force while the file is read.
+#[derive(Default)]
+pub(crate) struct Scope {
+    pub index: NameIndex,
+    current: [FxHashMap<Box<str>, DefinitionId>; 3],
+    unresolved: Vec<Unresolved>,
+}
+
+impl Scope {
+    fn table(&self, kind: NameKind) -> &FxHashMap<Box<str>, DefinitionId> {
+        &self.current[kind as usize]
+    }
+
+    /// Records a definition; returns the one it replaces, if any.
+    pub fn define(&mut self, name: &ast::Name, item: Span, target: Target) -> Option<DefinitionId> {
+        let id = DefinitionId(self.index.definitions.len() as u32);
+        self.index.definitions.push(Definition {
+            name: name.text.clone(),
+            span: name.span,
+            item,
+            target,
+        });
+        self.current[target.kind() as usize].insert(name.text.clone(), id)
+    }
+
+    /// Records a use and returns what it refers to.
+    pub fn lookup(&mut self, kind: NameKind, name: &ast::Name) -> Option<Target> {
+        let definition = self.table(kind).get(&*name.text).copied();
+        self.index.references.push(Reference {
+            kind,
+            span: name.span,
+            definition,
+        });
+        match definition {
+            Some(id) => Some(self.index.definition(id).target),
+            None => {
+                self.unresolved.push(Unresolved {
+                    kind,
+                    name: name.text.clone(),
+                    span: name.span,
+                    definitions_before: self.index.definitions.len(),
+                });
+                None
+            }
+        }
+    }
+
+    pub fn is_defined(&self, kind: NameKind, name: &str) -> bool {
+        self.table(kind).contains_key(name)
+    }
+
+    /// Reports every use that found no definition.
+    pub fn finish(self, diagnostics: &mut Vec<Diagnostic>) -> NameIndex {
+        let index = self.index;
+        for unresolved in &self.unresolved {
+            let same =
+                |d: &&Definition| d.target.kind() == unresolved.kind && d.name == unresolved.name;
+            let later = index.definitions[unresolved.definitions_before..]
+                .iter()
+                .find(same);
+            let diagnostic = match later {
+                Some(definition) => Diagnostic::error(
+                    "used-before-definition",
+                    unresolved.span,
+                    format!(
+                        "{} `{}` is used before it is defined",
+                        unresolved.kind.noun(),
+                        unresolved.name
+                    ),
+                )
+                .with_label("used here")
+                .with_related(definition.span, "defined here, later")
+                .with_note("rayshade reads the file once, from the top: move the definition above this use"),
+                None => {
+                    let known = index.definitions[..unresolved.definitions_before]
+                        .iter()
+                        .filter(|d| d.target.kind() == unresolved.kind)
+                        .map(|d| &*d.name);
+                    let suggestion = if unresolved.kind == NameKind::Variable {
+                        closest(&unresolved.name, known.chain(PREDEFINED_VARIABLES))
+                    } else {
+                        closest(&unresolved.name, known)
+                    };
+                    let name = ast::Name {
+                        text: unresolved.name.clone(),
+                        span: unresolved.span,
+                    };
+                    undefined_name(unresolved.kind.noun(), &name, suggestion)
+                }
+            };
+            diagnostics.push(diagnostic);
+        }
+        index
+    }
+}
+
+/// `no surface named `redd``, with a fix when a close name exists.
+pub(crate) fn undefined_name(noun: &str, name: &ast::Name, suggestion: Option<&str>) -> Diagnostic {
+    let mut diagnostic = Diagnostic::error(
+        "undefined-name",
+        name.span,
+        format!("no {noun} named `{}`", name.text),
+    );
+    if let Some(suggestion) = suggestion {
+        diagnostic = diagnostic
+            .with_label(format!("did you mean `{suggestion}`?"))
+            .with_fix(Fix {
+                title: format!("replace `{}` by `{suggestion}`", name.text),
+                edits: vec![Edit {
+                    span: name.span,
+                    replacement: suggestion.to_owned(),
+                }],
+                safe: false,
+            });
+    }
+    diagnostic
+}
+
+/// The candidate nearest to `name` by edit distance, if it is near enough
+/// to be a plausible typo (at most a third of the name's length, and at
+/// least one edit).
+pub(crate) fn closest<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3).max(1);
+    let mut best: Option<(usize, &str)> = None;
+    for candidate in candidates {
+        if candidate == name {
+            continue;
+        }
+        let distance = edit_distance(name, candidate);
+        if distance <= limit && best.is_none_or(|(d, _)| distance < d) {
+            best = Some((distance, candidate));
+        }
+    }
+    best.map(|(_, candidate)| candidate)
+}
+
+/// Levenshtein distance, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distances() {
+        assert_eq!(edit_distance("red", "redd"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+    }
+
+    #[test]
+    fn closest_needs_to_be_close() {
+        assert_eq!(closest("redd", ["green", "red", "blue"]), Some("red"));
+        assert_eq!(closest("mirror", ["red", "blue"]), None);
+        assert_eq!(closest("sinn", ["sin", "sqrt"]), Some("sin"));
+    }
+}

@@ -1,0 +1,785 @@
+//! The object tree: primitives, aggregates and instances of named objects.
+//!
+//! Nodes live in one arena ([`crate::Scene::nodes`]) and refer to their
+//! children by [`NodeId`]; a node is added when it is complete, so every
+//! node comes after its children and after the named objects it
+//! instantiates. The world is a list of everything instantiated at the top
+//! level. A named object is stored once and shared by its instances: the
+//! tree is a DAG, flattened on demand by
+//! [`Scene::for_each_primitive_instance`], which composes the
+//! transformations along each path (innermost first: a primitive's own,
+//! then its aggregate's, then the instance's, and so on outwards).
+//!
+//! Blocks are walked with an explicit stack, so deep nesting cannot
+//! overflow the call stack; still, no path from the world may be longer
+//! than [`MAX_NESTING`] nodes (instances included), so that consumers may
+//! recurse over the tree.
+
+use std::collections::BTreeMap;
+
+use glam::{DAffine3, DVec2, DVec3};
+use raykit_diagnostics::Diagnostic;
+use raykit_parser::ast::{self, ItemKind, ObjectKind};
+use raykit_span::Span;
+use rustc_hash::FxHashMap;
+
+use crate::build::Builder;
+use crate::names::{NameKind, Target};
+use crate::surfaces::SurfaceId;
+use crate::textures::Texture;
+use crate::transform::Transform;
+use crate::Scene;
+
+/// The longest chain of nested objects a scene may have.
+pub const MAX_NESTING: u32 = 10_000;
+
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct NodeId(pub u32);
+
+/// An index into [`crate::Scene::objects`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct ObjectId(pub u32);
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct BlobElement {
+    pub strength: f64,
+    pub radius: f64,
+    pub center: DVec3,
+}
+
+/// A triangle with a normal at each vertex, for smooth (Phong) shading.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct PhongTriangle {
+    pub vertices: [DVec3; 3],
+    pub normals: [DVec3; 3],
+}
+
+/// A Phong triangle with texture coordinates at each vertex.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct UvTriangle {
+    pub vertices: [DVec3; 3],
+    pub normals: [DVec3; 3],
+    pub uvs: [DVec2; 3],
+}
+
+/// A primitive's geometry, as written (before any transformation).
+#[derive(Clone, PartialEq, Debug)]
+pub enum Primitive {
+    Sphere {
+        radius: f64,
+        center: DVec3,
+    },
+    /// Opposite corners.
+    Box {
+        low: DVec3,
+        high: DVec3,
+    },
+    Plane {
+        point: DVec3,
+        normal: DVec3,
+    },
+    Disc {
+        radius: f64,
+        center: DVec3,
+        normal: DVec3,
+    },
+    Cylinder {
+        radius: f64,
+        base: DVec3,
+        apex: DVec3,
+    },
+    /// rayshade 4.0 makes a cylinder of a cone whose radii are equal.
+    Cone {
+        base_radius: f64,
+        base: DVec3,
+        apex_radius: f64,
+        apex: DVec3,
+    },
+    Torus {
+        swept_radius: f64,
+        tube_radius: f64,
+        center: DVec3,
+        up: DVec3,
+    },
+    Triangle {
+        vertices: [DVec3; 3],
+    },
+    // The larger kinds are boxed so that the common ones stay small.
+    PhongTriangle(Box<PhongTriangle>),
+    TriangleUv(Box<UvTriangle>),
+    Polygon {
+        vertices: Box<[DVec3]>,
+    },
+    Blob {
+        threshold: f64,
+        elements: Box<[BlobElement]>,
+    },
+    Heightfield {
+        file: Box<str>,
+    },
+}
+
+impl Primitive {
+    /// The kinds, by the names [`Primitive::kind`] gives them.
+    pub const KINDS: [&'static str; 13] = [
+        "sphere",
+        "box",
+        "plane",
+        "disc",
+        "cylinder",
+        "cone",
+        "torus",
+        "triangle",
+        "phong-triangle",
+        "triangleuv",
+        "polygon",
+        "blob",
+        "heightfield",
+    ];
+
+    fn kind_index(&self) -> usize {
+        match self {
+            Primitive::Sphere { .. } => 0,
+            Primitive::Box { .. } => 1,
+            Primitive::Plane { .. } => 2,
+            Primitive::Disc { .. } => 3,
+            Primitive::Cylinder { .. } => 4,
+            Primitive::Cone { .. } => 5,
+            Primitive::Torus { .. } => 6,
+            Primitive::Triangle { .. } => 7,
+            Primitive::PhongTriangle(_) => 8,
+            Primitive::TriangleUv(_) => 9,
+            Primitive::Polygon { .. } => 10,
+            Primitive::Blob { .. } => 11,
+            Primitive::Heightfield { .. } => 12,
+        }
+    }
+
+    /// The keyword, except that a triangle with normals is
+    /// `phong-triangle` (both are written `triangle`).
+    pub fn kind(&self) -> &'static str {
+        Primitive::KINDS[self.kind_index()]
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum AggregateKind {
+    List,
+    Grid { voxels: [i32; 3] },
+    Union,
+    Intersect,
+    Difference,
+}
+
+impl AggregateKind {
+    pub fn keyword(self) -> &'static str {
+        match self {
+            AggregateKind::List => "list",
+            AggregateKind::Grid { .. } => "grid",
+            AggregateKind::Union => "union",
+            AggregateKind::Intersect => "intersect",
+            AggregateKind::Difference => "difference",
+        }
+    }
+
+    pub fn is_csg(self) -> bool {
+        matches!(
+            self,
+            AggregateKind::Union | AggregateKind::Intersect | AggregateKind::Difference
+        )
+    }
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Aggregate {
+    pub kind: AggregateKind,
+    pub children: Vec<NodeId>,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum NodeKind {
+    Primitive(Primitive),
+    Aggregate(Aggregate),
+    /// `object NAME`: the named object, drawn here.
+    Instance(ObjectId),
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Node {
+    pub kind: NodeKind,
+    /// The surface bound here: the one written on the object, else its
+    /// block's `applysurf` surface (see [`crate::surfaces`] for which one
+    /// a primitive is finally drawn with).
+    pub surface: Option<SurfaceId>,
+    pub transform: Option<Box<Transform>>,
+    pub textures: Box<[Texture]>,
+    /// The number of nodes on the longest path down from here.
+    pub depth: u32,
+    /// The object, from its keyword to its last argument or `end`.
+    pub span: Span,
+}
+
+/// `name NAME Instance`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct NamedObject {
+    pub name: Box<str>,
+    pub name_span: Span,
+    pub span: Span,
+    /// `None` when the object could not be read (its name still resolves).
+    pub root: Option<NodeId>,
+}
+
+/// One primitive as drawn: a path from the world to it.
+#[derive(Clone, Copy, Debug)]
+pub struct PrimitiveInstance<'s, 'p> {
+    pub node: NodeId,
+    pub primitive: &'s Primitive,
+    /// From the primitive's own space to the world's, at the build's frame.
+    pub world_from_object: DAffine3,
+    /// The surface it is drawn with.
+    pub surface: SurfaceId,
+    /// Whether a transformation on the path varies with time.
+    pub animated: bool,
+    /// The nodes from the world down to the primitive; an instance node is
+    /// followed by the root of its named object.
+    pub path: &'p [NodeId],
+}
+
+/// Counts of primitives by [`Primitive::kind`].
+type KindCounts = [usize; Primitive::KINDS.len()];
+
+fn add_counts(into: &mut KindCounts, from: &KindCounts) {
+    for (total, n) in into.iter_mut().zip(from) {
+        *total = total.saturating_add(*n);
+    }
+}
+
+fn counts_map(counts: &KindCounts) -> BTreeMap<&'static str, usize> {
+    Primitive::KINDS
+        .iter()
+        .zip(counts)
+        .filter(|(_, n)| **n > 0)
+        .map(|(kind, n)| (*kind, *n))
+        .collect()
+}
+
+impl Scene {
+    pub fn node(&self, id: NodeId) -> &Node {
+        &self.nodes[id.0 as usize]
+    }
+
+    pub fn object(&self, id: ObjectId) -> &NamedObject {
+        &self.objects[id.0 as usize]
+    }
+
+    /// Primitives as drawn, by kind: a named object counts once per
+    /// instance, and named objects never instantiated do not count.
+    pub fn primitive_counts(&self) -> BTreeMap<&'static str, usize> {
+        // Children come before their parents in the arena, so one pass
+        // computes every subtree's counts.
+        let mut subtree: FxHashMap<u32, KindCounts> = FxHashMap::default();
+        for (i, node) in self.nodes.iter().enumerate() {
+            let mut counts = [0; Primitive::KINDS.len()];
+            match &node.kind {
+                NodeKind::Primitive(_) => continue,
+                NodeKind::Aggregate(aggregate) => {
+                    for child in &aggregate.children {
+                        match &self.node(*child).kind {
+                            NodeKind::Primitive(p) => counts[p.kind_index()] += 1,
+                            _ => add_counts(&mut counts, &subtree[&child.0]),
+                        }
+                    }
+                }
+                NodeKind::Instance(object) => {
+                    if let Some(root) = self.object(*object).root {
+                        match &self.node(root).kind {
+                            NodeKind::Primitive(p) => counts[p.kind_index()] += 1,
+                            _ => add_counts(&mut counts, &subtree[&root.0]),
+                        }
+                    }
+                }
+            }
+            subtree.insert(i as u32, counts);
+        }
+        counts_map(&subtree[&self.world.0])
+    }
+
+    /// Primitives as written, by kind: each once, wherever it is.
+    pub fn written_primitive_counts(&self) -> BTreeMap<&'static str, usize> {
+        let mut counts = [0; Primitive::KINDS.len()];
+        for node in &self.nodes {
+            if let NodeKind::Primitive(p) = &node.kind {
+                counts[p.kind_index()] += 1;
+            }
+        }
+        counts_map(&counts)
+    }
+
+    /// Visits every primitive as drawn, with its composed transformation
+    /// and the surface it is drawn with.
+    pub fn for_each_primitive_instance(&self, mut visit: impl FnMut(&PrimitiveInstance<'_, '_>)) {
+        enum Step {
+            Enter {
+                node: NodeId,
+                outer: DAffine3,
+                surface: SurfaceId,
+                animated: bool,
+            },
+            Leave,
+        }
+        let mut path = Vec::new();
+        let mut steps = vec![Step::Enter {
+            node: self.world,
+            outer: DAffine3::IDENTITY,
+            surface: SurfaceId::DEFAULT,
+            animated: false,
+        }];
+        while let Some(step) = steps.pop() {
+            let Step::Enter {
+                node: id,
+                outer,
+                surface,
+                animated,
+            } = step
+            else {
+                path.pop();
+                continue;
+            };
+            let node = self.node(id);
+            let (matrix, animated) = match &node.transform {
+                Some(transform) => (outer * transform.matrix, animated || transform.varies()),
+                None => (outer, animated),
+            };
+            let surface = node.surface.unwrap_or(surface);
+            path.push(id);
+            steps.push(Step::Leave);
+            let enter = |child: NodeId| Step::Enter {
+                node: child,
+                outer: matrix,
+                surface,
+                animated,
+            };
+            match &node.kind {
+                NodeKind::Primitive(primitive) => visit(&PrimitiveInstance {
+                    node: id,
+                    primitive,
+                    world_from_object: matrix,
+                    surface,
+                    animated,
+                    path: &path,
+                }),
+                NodeKind::Aggregate(aggregate) => {
+                    steps.extend(aggregate.children.iter().rev().copied().map(enter))
+                }
+                NodeKind::Instance(object) => steps.extend(self.object(*object).root.map(enter)),
+            }
+        }
+    }
+}
+
+/// A block of items being read: the world, or an aggregate.
+struct Block<'a> {
+    items: std::slice::Iter<'a, ast::Item>,
+    /// The `applysurf` surface, for the objects that follow in this block.
+    applied: Option<SurfaceId>,
+    children: Vec<NodeId>,
+    /// The aggregate whose `end` closes this block; `None` for the world.
+    opened_by: Option<Opening<'a>>,
+}
+
+struct Opening<'a> {
+    instance: &'a ast::Instance,
+    kind: AggregateKind,
+    /// Set when the aggregate is the body of `name NAME ...`.
+    naming: Option<Naming<'a>>,
+}
+
+#[derive(Clone, Copy)]
+struct Naming<'a> {
+    name: &'a ast::Name,
+    item: Span,
+}
+
+impl Builder {
+    /// Reads the file's items; returns the world.
+    pub(crate) fn world(&mut self, items: &[ast::Item]) -> NodeId {
+        // Most items of a large scene are objects at the top level.
+        self.scene.nodes.reserve(items.len() + 1);
+        let mut blocks = vec![Block {
+            items: items.iter(),
+            applied: None,
+            children: Vec::new(),
+            opened_by: None,
+        }];
+        loop {
+            let block = blocks.last_mut().expect("the world block is popped last");
+            let Some(item) = block.items.next() else {
+                let block = blocks.pop().expect("checked above");
+                let Some(opening) = block.opened_by else {
+                    let span = match (items.first(), items.last()) {
+                        (Some(first), Some(last)) => first.span.join(last.span),
+                        _ => Span::default(),
+                    };
+                    return self.add_world(block.children, span);
+                };
+                let parent = blocks.last_mut().expect("an aggregate is inside the world");
+                self.close_aggregate(opening, block.children, parent);
+                continue;
+            };
+            let applied = block.applied;
+            match &item.kind {
+                ItemKind::Instance(instance) => self.instance(instance, None, &mut blocks),
+                ItemKind::NameDef(definition) => {
+                    let naming = Naming {
+                        name: &definition.name,
+                        item: item.span,
+                    };
+                    self.instance(&definition.instance, Some(naming), &mut blocks)
+                }
+                ItemKind::SurfaceDef(definition) => {
+                    self.surface_definition(definition, item.span, applied)
+                }
+                ItemKind::ApplySurf(surface) => {
+                    let surface = self.surface(surface, applied);
+                    blocks.last_mut().expect("inside a block").applied = surface;
+                }
+                _ => self.item(item),
+            }
+        }
+    }
+
+    fn add_world(&mut self, children: Vec<NodeId>, span: Span) -> NodeId {
+        let depth = self.depth_below(&children) + 1;
+        self.add_node(Node {
+            kind: NodeKind::Aggregate(Aggregate {
+                kind: AggregateKind::List,
+                children,
+            }),
+            surface: None,
+            transform: None,
+            textures: Box::default(),
+            depth,
+            span,
+        })
+    }
+
+    fn add_node(&mut self, node: Node) -> NodeId {
+        self.scene.nodes.push(node);
+        NodeId(self.scene.nodes.len() as u32 - 1)
+    }
+
+    fn depth_below(&self, children: &[NodeId]) -> u32 {
+        children
+            .iter()
+            .map(|child| self.scene.node(*child).depth)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// An instance in a block: an aggregate opens a block of its own, any
+    /// other object is complete at once.
+    fn instance<'a>(
+        &mut self,
+        instance: &'a ast::Instance,
+        naming: Option<Naming<'a>>,
+        blocks: &mut Vec<Block<'a>>,
+    ) {
+        let applied = blocks.last().expect("inside a block").applied;
+        let object = &instance.object;
+        let (kind, depth_below) = match &object.kind {
+            ObjectKind::Aggregate(aggregate) => {
+                if blocks.len() as u32 >= MAX_NESTING {
+                    self.too_deep(object.keyword);
+                    return;
+                }
+                let kind = self.aggregate_kind(&aggregate.kind);
+                self.scene.nodes.reserve(aggregate.items.len());
+                blocks.push(Block {
+                    items: aggregate.items.iter(),
+                    applied: None,
+                    children: Vec::new(),
+                    opened_by: Some(Opening {
+                        instance,
+                        kind,
+                        naming,
+                    }),
+                });
+                return;
+            }
+            ObjectKind::Primitive { surface, primitive } => {
+                let surface = match surface {
+                    Some(surface) => self.surface(surface, applied),
+                    None => applied,
+                };
+                (
+                    Some((NodeKind::Primitive(self.primitive(primitive)), surface)),
+                    0,
+                )
+            }
+            ObjectKind::Reference { surface, name } => {
+                let surface = match surface {
+                    Some(surface) => self.surface(surface, applied),
+                    None => applied,
+                };
+                match self.scope.lookup(NameKind::Object, name) {
+                    Some(Target::Object(id)) => {
+                        let root = self.scene.object(id).root;
+                        let depth = root.map_or(0, |root| self.scene.node(root).depth);
+                        (Some((NodeKind::Instance(id), surface)), depth)
+                    }
+                    _ => (None, 0),
+                }
+            }
+            ObjectKind::Invalid { surface } => {
+                if let Some(surface) = surface {
+                    self.surface(surface, applied);
+                }
+                (None, 0)
+            }
+        };
+        let node = self.finish_instance(kind, instance, applied, depth_below);
+        self.place(
+            node,
+            naming,
+            object.span,
+            blocks.last_mut().expect("inside a block"),
+        );
+    }
+
+    fn close_aggregate(
+        &mut self,
+        opening: Opening<'_>,
+        children: Vec<NodeId>,
+        parent: &mut Block<'_>,
+    ) {
+        let object = &opening.instance.object;
+        let keyword = opening.kind.keyword();
+        if children.is_empty() {
+            self.warn(
+                "empty-aggregate",
+                object.keyword,
+                format!("this `{keyword}` contains no objects"),
+                "rayshade 4.0 warns \"Null object defined\" and drops it",
+            );
+        } else if opening.kind.is_csg() && children.len() != 2 {
+            self.warn(
+                "csg-operand-count",
+                object.keyword,
+                format!(
+                    "`{keyword}` combines exactly two objects; this one has {}",
+                    children.len()
+                ),
+                "rayshade 4.0 warns and drops the whole CSG object",
+            );
+        }
+        let depth_below = self.depth_below(&children);
+        let kind = NodeKind::Aggregate(Aggregate {
+            kind: opening.kind,
+            children,
+        });
+        // The aggregate's own surface is its enclosing block's `applysurf`.
+        let applied = parent.applied;
+        let node = self.finish_instance(
+            Some((kind, applied)),
+            opening.instance,
+            applied,
+            depth_below,
+        );
+        self.place(node, opening.naming, object.span, parent);
+    }
+
+    /// Adds the transformations and textures written after the object.
+    /// They are read even when the object is not kept, for their names.
+    fn finish_instance(
+        &mut self,
+        node: Option<(NodeKind, Option<SurfaceId>)>,
+        instance: &ast::Instance,
+        applied: Option<SurfaceId>,
+        depth_below: u32,
+    ) -> Option<NodeId> {
+        let transform = self.transform(&instance.transforms);
+        let textures: Box<[Texture]> = instance
+            .textures
+            .iter()
+            .filter_map(|texture| self.texture(texture, applied))
+            .collect();
+        let (kind, surface) = node?;
+        let depth = depth_below + 1;
+        // The world adds one more level above every object.
+        if depth >= MAX_NESTING {
+            self.too_deep(instance.object.keyword);
+            return None;
+        }
+        Some(self.add_node(Node {
+            kind,
+            surface,
+            transform,
+            textures,
+            depth,
+            span: instance.object.span,
+        }))
+    }
+
+    /// Puts a finished object where it belongs: in its block, or under
+    /// its name.
+    fn place(
+        &mut self,
+        node: Option<NodeId>,
+        naming: Option<Naming<'_>>,
+        span: Span,
+        block: &mut Block<'_>,
+    ) {
+        let Some(naming) = naming else {
+            block.children.extend(node);
+            return;
+        };
+        let id = ObjectId(self.scene.objects.len() as u32);
+        self.scene.objects.push(NamedObject {
+            name: naming.name.text.clone(),
+            name_span: naming.name.span,
+            span: naming.item.join(span),
+            root: node,
+        });
+        if let Some(previous) = self
+            .scope
+            .define(naming.name, naming.item, Target::Object(id))
+        {
+            let previous = self.scope.index.definition(previous).span;
+            self.diagnostics.push(
+                Diagnostic::warning(
+                    "duplicate-definition",
+                    naming.name.span,
+                    format!("object `{}` is defined again", naming.name.text),
+                )
+                .with_label("defined again here")
+                .with_related(previous, "first defined here")
+                .with_note("rayshade 4.0 silently uses this definition from here on; instances above keep the first one"),
+            );
+        }
+    }
+
+    fn too_deep(&mut self, keyword: Span) {
+        self.diagnostics.push(
+            Diagnostic::error(
+                "nesting-too-deep",
+                keyword,
+                format!("objects are nested more than {MAX_NESTING} deep here"),
+            )
+            .with_note("raykit leaves out this object and everything in it"),
+        );
+    }
+
+    fn aggregate_kind(&mut self, kind: &ast::AggregateKind) -> AggregateKind {
+        match kind {
+            ast::AggregateKind::List => AggregateKind::List,
+            ast::AggregateKind::Grid { x, y, z } => AggregateKind::Grid {
+                voxels: [x, y, z].map(|e| self.integer(e, "grid")),
+            },
+            ast::AggregateKind::Union => AggregateKind::Union,
+            ast::AggregateKind::Intersect => AggregateKind::Intersect,
+            ast::AggregateKind::Difference => AggregateKind::Difference,
+        }
+    }
+
+    fn primitive(&mut self, primitive: &ast::Primitive) -> Primitive {
+        use ast::Primitive as P;
+        match primitive {
+            P::Sphere { radius, center } => Primitive::Sphere {
+                radius: self.number(radius, "sphere"),
+                center: self.vector(center, "sphere"),
+            },
+            P::Box { low, high } => Primitive::Box {
+                low: self.vector(low, "box"),
+                high: self.vector(high, "box"),
+            },
+            P::Plane { point, normal } => Primitive::Plane {
+                point: self.vector(point, "plane"),
+                normal: self.vector(normal, "plane"),
+            },
+            P::Disc {
+                radius,
+                center,
+                normal,
+            } => Primitive::Disc {
+                radius: self.number(radius, "disc"),
+                center: self.vector(center, "disc"),
+                normal: self.vector(normal, "disc"),
+            },
+            P::Cylinder { radius, base, apex } => Primitive::Cylinder {
+                radius: self.number(radius, "cylinder"),
+                base: self.vector(base, "cylinder"),
+                apex: self.vector(apex, "cylinder"),
+            },
+            P::Cone {
+                base_radius,
+                base,
+                apex_radius,
+                apex,
+            } => Primitive::Cone {
+                base_radius: self.number(base_radius, "cone"),
+                base: self.vector(base, "cone"),
+                apex_radius: self.number(apex_radius, "cone"),
+                apex: self.vector(apex, "cone"),
+            },
+            P::Torus {
+                swept_radius,
+                tube_radius,
+                center,
+                up,
+            } => Primitive::Torus {
+                swept_radius: self.number(swept_radius, "torus"),
+                tube_radius: self.number(tube_radius, "torus"),
+                center: self.vector(center, "torus"),
+                up: self.vector(up, "torus"),
+            },
+            P::Triangle { vertices } => Primitive::Triangle {
+                vertices: vertices.each_ref().map(|v| self.vector(v, "triangle")),
+            },
+            P::PhongTriangle { vertices } => {
+                let mut triangle = PhongTriangle {
+                    vertices: [DVec3::ZERO; 3],
+                    normals: [DVec3::ZERO; 3],
+                };
+                for (i, (vertex, normal)) in vertices.iter().enumerate() {
+                    triangle.vertices[i] = self.vector(vertex, "triangle");
+                    triangle.normals[i] = self.vector(normal, "triangle");
+                }
+                Primitive::PhongTriangle(Box::new(triangle))
+            }
+            P::TriangleUv { vertices } => {
+                let mut triangle = UvTriangle {
+                    vertices: [DVec3::ZERO; 3],
+                    normals: [DVec3::ZERO; 3],
+                    uvs: [DVec2::ZERO; 3],
+                };
+                for (i, vertex) in vertices.iter().enumerate() {
+                    triangle.vertices[i] = self.vector(&vertex.position, "triangleuv");
+                    triangle.normals[i] = self.vector(&vertex.normal, "triangleuv");
+                    let [u, v] = vertex.uv.each_ref().map(|e| self.number(e, "triangleuv"));
+                    triangle.uvs[i] = DVec2::new(u, v);
+                }
+                Primitive::TriangleUv(Box::new(triangle))
+            }
+            P::Polygon { vertices } => Primitive::Polygon {
+                vertices: vertices.iter().map(|v| self.vector(v, "polygon")).collect(),
+            },
+            P::Blob {
+                threshold,
+                elements,
+            } => Primitive::Blob {
+                threshold: self.number(threshold, "blob"),
+                elements: elements
+                    .iter()
+                    .map(|element| BlobElement {
+                        strength: self.number(&element.strength, "blob"),
+                        radius: self.number(&element.radius, "blob"),
+                        center: self.vector(&element.center, "blob"),
+                    })
+                    .collect(),
+            },
+            P::Heightfield { file } => Primitive::Heightfield {
+                file: file.text.clone(),
+            },
+        }
+    }
+}
