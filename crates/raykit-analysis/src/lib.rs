@@ -12,10 +12,24 @@ use raykit_span::{FileId, SourceDb, SourceFile};
 
 pub use raykit_preprocessor::{DiskLoader, Limits, Options as PreprocessOptions};
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct AnalysisOptions {
     pub preprocess: PreprocessOptions,
     pub build: BuildOptions,
+    /// Keep the preprocessed tokens once the file is parsed. The language
+    /// server needs them; a one-shot check frees them before the scene is
+    /// built, which lowers its peak memory.
+    pub keep_tokens: bool,
+}
+
+impl Default for AnalysisOptions {
+    fn default() -> Self {
+        AnalysisOptions {
+            preprocess: PreprocessOptions::default(),
+            build: BuildOptions::default(),
+            keep_tokens: true,
+        }
+    }
 }
 
 /// Every stage's output for one root file.
@@ -58,8 +72,11 @@ pub fn analyze(
 ) -> Analysis {
     let mut db = SourceDb::new();
     let root = db.add(SourceFile::from_bytes(name, path, bytes));
-    let preprocessed = raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
+    let mut preprocessed = raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
     let parse = raykit_parser::parse(&preprocessed, &db, root);
+    if !options.keep_tokens {
+        preprocessed.tokens = Vec::new();
+    }
     let scene = raykit_scene::build(&parse.file, &options.build);
     Analysis {
         db,

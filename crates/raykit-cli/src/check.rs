@@ -25,6 +25,7 @@ pub fn options(preprocess: &PreprocessArgs, frame: u32) -> AnalysisOptions {
         .collect();
     options.preprocess.include_dirs = preprocess.include_dirs.clone();
     options.build.frame = frame;
+    options.keep_tokens = false;
     options
 }
 
@@ -46,7 +47,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     let mut tally = Tally::default();
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    for path in &args.paths {
+    for (index, path) in args.paths.iter().enumerate() {
         let analysis = if path.as_os_str() == "-" {
             let mut bytes = Vec::new();
             if let Err(err) = std::io::stdin().read_to_end(&mut bytes) {
@@ -75,6 +76,12 @@ pub fn run(args: &CheckArgs) -> ExitCode {
                 Severity::Info | Severity::Hint => {}
             }
             let _ = write!(out, "{}", renderer.render(diagnostic));
+        }
+        drop(renderer);
+        if index + 1 == args.paths.len() {
+            // The process ends next: freeing a large scene piece by piece
+            // would only delay the exit.
+            std::mem::forget(analysis);
         }
     }
     let _ = writeln!(

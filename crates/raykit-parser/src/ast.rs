@@ -119,12 +119,12 @@ pub enum ItemKind {
     Framelength(Expr),
     Print(Expr),
     Define { name: Name, value: Expr },
-    Light(Light),
-    Atmosphere(Atmosphere),
+    Light(Box<Light>),
+    Atmosphere(Box<Atmosphere>),
     SurfaceDef(SurfaceDef),
     ApplySurf(Surface),
-    NameDef(NameDef),
-    Instance(Instance),
+    NameDef(Box<NameDef>),
+    Instance(Box<Instance>),
     /// An item that could not be read; a diagnostic has been reported.
     Invalid,
 }
@@ -281,15 +281,17 @@ pub enum AggregateKind {
     Difference,
 }
 
+/// Variants larger than a sphere are boxed: a scene holds many
+/// primitives, and each would otherwise take the size of the largest.
 #[derive(Clone, PartialEq, Debug)]
 pub enum Primitive {
     Sphere { radius: Expr, center: Vector },
-    Box { low: Vector, high: Vector },
-    Plane { point: Vector, normal: Vector },
-    Disc { radius: Expr, center: Vector, normal: Vector },
-    Cylinder { radius: Expr, base: Vector, apex: Vector },
-    Cone { base_radius: Expr, base: Vector, apex_radius: Expr, apex: Vector },
-    Torus { swept_radius: Expr, tube_radius: Expr, center: Vector, up: Vector },
+    Box(Box<BoxCorners>),
+    Plane(Box<PlaneData>),
+    Disc(Box<DiscData>),
+    Cylinder(Box<CylinderData>),
+    Cone(Box<ConeData>),
+    Torus(Box<TorusData>),
     /// Flat triangle.
     Triangle { vertices: Box<[Vector; 3]> },
     /// Phong-shaded triangle: a vertex and a normal, three times.
@@ -300,6 +302,48 @@ pub enum Primitive {
     Polygon { vertices: Vec<Vector> },
     Blob { threshold: Expr, elements: Vec<BlobElement> },
     Heightfield { file: Name },
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct BoxCorners {
+    pub low: Vector,
+    pub high: Vector,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct PlaneData {
+    pub point: Vector,
+    pub normal: Vector,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct DiscData {
+    pub radius: Expr,
+    pub center: Vector,
+    pub normal: Vector,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct CylinderData {
+    pub radius: Expr,
+    pub base: Vector,
+    pub apex: Vector,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct ConeData {
+    pub base_radius: Expr,
+    pub base: Vector,
+    pub apex_radius: Expr,
+    pub apex: Vector,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct TorusData {
+    pub swept_radius: Expr,
+    pub tube_radius: Expr,
+    pub center: Vector,
+    pub up: Vector,
 }
 
 #[derive(Clone, PartialEq, Debug)]

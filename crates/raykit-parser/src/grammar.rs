@@ -613,43 +613,55 @@ impl<'s> Grammar<'s> {
             radius: a.expr(),
             center: a.vector(),
         });
-        let cube = self.primitive(exactly("box", "two opposite corners", 6), |a| Primitive::Box {
-            low: a.vector(),
-            high: a.vector(),
+        let cube = self.primitive(exactly("box", "two opposite corners", 6), |a| {
+            Primitive::Box(Box::new(BoxCorners {
+                low: a.vector(),
+                high: a.vector(),
+            }))
         });
-        let plane = self.primitive(exactly("plane", "a point and a normal", 6), |a| Primitive::Plane {
-            point: a.vector(),
-            normal: a.vector(),
+        let plane = self.primitive(exactly("plane", "a point and a normal", 6), |a| {
+            Primitive::Plane(Box::new(PlaneData {
+                point: a.vector(),
+                normal: a.vector(),
+            }))
         });
-        let disc = self.primitive(exactly("disc", "a radius, a centre and a normal", 7), |a| Primitive::Disc {
-            radius: a.expr(),
-            center: a.vector(),
-            normal: a.vector(),
+        let disc = self.primitive(exactly("disc", "a radius, a centre and a normal", 7), |a| {
+            Primitive::Disc(Box::new(DiscData {
+                radius: a.expr(),
+                center: a.vector(),
+                normal: a.vector(),
+            }))
         });
         let cylinder = self.primitive(
             exactly("cylinder", "a radius, a base point and an apex point", 7),
-            |a| Primitive::Cylinder {
-                radius: a.expr(),
-                base: a.vector(),
-                apex: a.vector(),
+            |a| {
+                Primitive::Cylinder(Box::new(CylinderData {
+                    radius: a.expr(),
+                    base: a.vector(),
+                    apex: a.vector(),
+                }))
             },
         );
         let cone = self.primitive(
             exactly("cone", "a base radius, a base point, an apex radius and an apex point", 8),
-            |a| Primitive::Cone {
-                base_radius: a.expr(),
-                base: a.vector(),
-                apex_radius: a.expr(),
-                apex: a.vector(),
+            |a| {
+                Primitive::Cone(Box::new(ConeData {
+                    base_radius: a.expr(),
+                    base: a.vector(),
+                    apex_radius: a.expr(),
+                    apex: a.vector(),
+                }))
             },
         );
         let torus = self.primitive(
             exactly("torus", "a swept radius, a tube radius, a centre and an up direction", 8),
-            |a| Primitive::Torus {
-                swept_radius: a.expr(),
-                tube_radius: a.expr(),
-                center: a.vector(),
-                up: a.vector(),
+            |a| {
+                Primitive::Torus(Box::new(TorusData {
+                    swept_radius: a.expr(),
+                    tube_radius: a.expr(),
+                    center: a.vector(),
+                    up: a.vector(),
+                }))
             },
         );
         let triangle = self.primitive(
@@ -837,12 +849,12 @@ impl<'s> Grammar<'s> {
                 } else {
                     Intensity::Color(intensity.vector())
                 };
-                ItemKind::Light(Light {
+                ItemKind::Light(Box::new(Light {
                     intensity,
                     kind,
                     kind_span: c.site(kind_at.start),
                     noshadow: noshadow.is_some(),
-                })
+                }))
             })
             .boxed()
     }
@@ -898,10 +910,10 @@ impl<'s> Grammar<'s> {
         self.run(one_of_counts("atmosphere", "an optional index of refraction", &[0, 1]))
             .then(effect.repeated().collect::<Vec<_>>())
             .map(|(index, effects)| {
-                ItemKind::Atmosphere(Atmosphere {
+                ItemKind::Atmosphere(Box::new(Atmosphere {
                     index: index.and_then(|mut a| (a.remaining() == 1).then(|| a.expr())),
                     effects: effects.into_iter().flatten().collect(),
-                })
+                }))
             })
             .boxed()
     }
@@ -1069,7 +1081,7 @@ impl<'s> Grammar<'s> {
                 just(T::KwName)
                     .ignore_then(self.new_name("an object"))
                     .then(instance)
-                    .map(|(name, instance)| ItemKind::NameDef(NameDef { name, instance }))
+                    .map(|(name, instance)| ItemKind::NameDef(Box::new(NameDef { name, instance })))
                     .boxed(),
             ),
         ]

@@ -97,7 +97,7 @@ fn item<'s>(
 ) -> Result<Item, Rich<'s, T>> {
     let start = here(inp);
     let kind = match inp.peek().and_then(|kind| table.get(kind)) {
-        Some(Entry::Object(_)) => ItemKind::Instance(instance(c, table, inp)?),
+        Some(Entry::Object(_)) => ItemKind::Instance(Box::new(instance(c, table, inp)?)),
         Some(Entry::Definition(parser)) => inp.parse(parser)?,
         Some(Entry::Setting(parser)) => {
             let kind = inp.parse(parser)?;

@@ -14,15 +14,18 @@ fn count_instances(items: &[ast::Item]) -> usize {
     items
         .iter()
         .map(|item| match &item.kind {
-            ast::ItemKind::Instance(instance) | ast::ItemKind::NameDef(ast::NameDef { instance, .. }) => {
-                1 + match &instance.object.kind {
-                    ast::ObjectKind::Aggregate(aggregate) => count_instances(&aggregate.items),
-                    _ => 0,
-                }
-            }
+            ast::ItemKind::Instance(instance) => count_in(instance),
+            ast::ItemKind::NameDef(definition) => count_in(&definition.instance),
             _ => 0,
         })
         .sum()
+}
+
+fn count_in(instance: &ast::Instance) -> usize {
+    1 + match &instance.object.kind {
+        ast::ObjectKind::Aggregate(aggregate) => count_instances(&aggregate.items),
+        _ => 0,
+    }
 }
 
 #[test]

@@ -9,14 +9,11 @@ use raykit_parser::ast::*;
 
 fn primitive(text: &str) -> Primitive {
     match only_item(text) {
-        ItemKind::Instance(Instance {
-            object: Object {
-                kind: ObjectKind::Primitive { primitive, .. },
-                ..
-            },
-            ..
-        }) => primitive,
-        other => panic!("{text}: not a primitive: {other:?}"),
+        ItemKind::Instance(instance) => match instance.object.kind {
+            ObjectKind::Primitive { primitive, .. } => primitive,
+            other => panic!("{text}: not a primitive: {other:?}"),
+        },
+        other => panic!("{text}: not an object: {other:?}"),
     }
 }
 
@@ -97,12 +94,12 @@ fn surfaces_named_modified_cursurf_and_inline() {
 fn every_primitive() {
     assert!(matches!(primitive("sphere 1 0 0 0"), Primitive::Sphere { .. }));
     assert!(matches!(primitive("sphere s1 1 0 0 0"), Primitive::Sphere { .. }));
-    assert!(matches!(primitive("box -1 -1 -1 1 1 1"), Primitive::Box { .. }));
-    assert!(matches!(primitive("plane 0 0 0 0 0 1"), Primitive::Plane { .. }));
-    assert!(matches!(primitive("disc 1 0 0 0 0 0 1"), Primitive::Disc { .. }));
-    assert!(matches!(primitive("cylinder 1 0 0 0 0 0 1"), Primitive::Cylinder { .. }));
-    assert!(matches!(primitive("cone 1 0 0 0 .5 0 0 1"), Primitive::Cone { .. }));
-    assert!(matches!(primitive("torus 1 .2 0 0 0 0 0 1"), Primitive::Torus { .. }));
+    assert!(matches!(primitive("box -1 -1 -1 1 1 1"), Primitive::Box(_)));
+    assert!(matches!(primitive("plane 0 0 0 0 0 1"), Primitive::Plane(_)));
+    assert!(matches!(primitive("disc 1 0 0 0 0 0 1"), Primitive::Disc(_)));
+    assert!(matches!(primitive("cylinder 1 0 0 0 0 0 1"), Primitive::Cylinder(_)));
+    assert!(matches!(primitive("cone 1 0 0 0 .5 0 0 1"), Primitive::Cone(_)));
+    assert!(matches!(primitive("torus 1 .2 0 0 0 0 0 1"), Primitive::Torus(_)));
     assert!(matches!(primitive("triangle 0 0 0 1 0 0 0 1 0"), Primitive::Triangle { .. }));
     assert!(matches!(
         primitive("triangle 0 0 0 0 0 1  1 0 0 0 0 1  0 1 0 0 0 1"),
@@ -134,7 +131,8 @@ fn aggregates_csg_names_and_instances() {
     assert!(matches!(aggregate.kind, AggregateKind::List));
     assert_eq!(aggregate.items.len(), 4);
     assert!(aggregate.end.is_some());
-    assert!(matches!(only_item("grid 3 2 1 sphere 1 0 0 0 end"), ItemKind::Instance(Instance { object: Object { kind: ObjectKind::Aggregate(Aggregate { kind: AggregateKind::Grid { .. }, .. }), .. }, .. })));
+    let ItemKind::Instance(grid) = only_item("grid 3 2 1 sphere 1 0 0 0 end") else { panic!() };
+    assert!(matches!(grid.object.kind, ObjectKind::Aggregate(Aggregate { kind: AggregateKind::Grid { .. }, .. })));
     for csg in ["union", "intersect", "difference"] {
         let text = format!("{csg} sphere 1 0 0 0 box 0 0 0 1 1 1 end");
         assert!(matches!(only_item(&text), ItemKind::Instance(_)), "{csg}");
@@ -202,7 +200,7 @@ fn atmosphere_effects() {
     };
     assert!(atmosphere.index.is_some());
     assert_eq!(atmosphere.effects.len(), 3);
-    assert!(matches!(only_item("atmosphere fog .5 .5 .5 10 10 10"), ItemKind::Atmosphere(Atmosphere { index: None, .. })));
+    assert!(matches!(only_item("atmosphere fog .5 .5 .5 10 10 10"), ItemKind::Atmosphere(a) if a.index.is_none()));
 }
 
 #[test]

@@ -14,6 +14,8 @@ const CASES: &[&str] = &[
     "#define AA BB\n#define BB AA\n#define f(x) x\nf(AA) f(BB)",
     "#define f(x,y) y x\nf(,) f((a,b),c) f( 1 , 2 )",
     "#define n(x) x\n#define m n(m\nm))",
+    "#define f(x) (x)\n#define g f(\ng 1)",
+    "#define q(x) x\nq(q)(q)(1)",
 ];
 #[test]
 fn diff() {

@@ -688,49 +688,35 @@ impl Builder {
                 radius: self.number(radius, "sphere"),
                 center: self.vector(center, "sphere"),
             },
-            P::Box { low, high } => Primitive::Box {
-                low: self.vector(low, "box"),
-                high: self.vector(high, "box"),
+            P::Box(corners) => Primitive::Box {
+                low: self.vector(&corners.low, "box"),
+                high: self.vector(&corners.high, "box"),
             },
-            P::Plane { point, normal } => Primitive::Plane {
-                point: self.vector(point, "plane"),
-                normal: self.vector(normal, "plane"),
+            P::Plane(plane) => Primitive::Plane {
+                point: self.vector(&plane.point, "plane"),
+                normal: self.vector(&plane.normal, "plane"),
             },
-            P::Disc {
-                radius,
-                center,
-                normal,
-            } => Primitive::Disc {
-                radius: self.number(radius, "disc"),
-                center: self.vector(center, "disc"),
-                normal: self.vector(normal, "disc"),
+            P::Disc(disc) => Primitive::Disc {
+                radius: self.number(&disc.radius, "disc"),
+                center: self.vector(&disc.center, "disc"),
+                normal: self.vector(&disc.normal, "disc"),
             },
-            P::Cylinder { radius, base, apex } => Primitive::Cylinder {
-                radius: self.number(radius, "cylinder"),
-                base: self.vector(base, "cylinder"),
-                apex: self.vector(apex, "cylinder"),
+            P::Cylinder(cylinder) => Primitive::Cylinder {
+                radius: self.number(&cylinder.radius, "cylinder"),
+                base: self.vector(&cylinder.base, "cylinder"),
+                apex: self.vector(&cylinder.apex, "cylinder"),
             },
-            P::Cone {
-                base_radius,
-                base,
-                apex_radius,
-                apex,
-            } => Primitive::Cone {
-                base_radius: self.number(base_radius, "cone"),
-                base: self.vector(base, "cone"),
-                apex_radius: self.number(apex_radius, "cone"),
-                apex: self.vector(apex, "cone"),
+            P::Cone(cone) => Primitive::Cone {
+                base_radius: self.number(&cone.base_radius, "cone"),
+                base: self.vector(&cone.base, "cone"),
+                apex_radius: self.number(&cone.apex_radius, "cone"),
+                apex: self.vector(&cone.apex, "cone"),
             },
-            P::Torus {
-                swept_radius,
-                tube_radius,
-                center,
-                up,
-            } => Primitive::Torus {
-                swept_radius: self.number(swept_radius, "torus"),
-                tube_radius: self.number(tube_radius, "torus"),
-                center: self.vector(center, "torus"),
-                up: self.vector(up, "torus"),
+            P::Torus(torus) => Primitive::Torus {
+                swept_radius: self.number(&torus.swept_radius, "torus"),
+                tube_radius: self.number(&torus.tube_radius, "torus"),
+                center: self.vector(&torus.center, "torus"),
+                up: self.vector(&torus.up, "torus"),
             },
             P::Triangle { vertices } => Primitive::Triangle {
                 vertices: vertices.each_ref().map(|v| self.vector(v, "triangle")),

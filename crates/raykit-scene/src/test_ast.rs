@@ -161,14 +161,14 @@ pub fn reference(surface: Option<Surface>, text: &str) -> Object {
 }
 
 pub fn draw(object: Object, transforms: Vec<Transform>) -> Item {
-    item(ItemKind::Instance(instance(object, transforms)))
+    item(ItemKind::Instance(Box::new(instance(object, transforms))))
 }
 
 pub fn name_def(text: &str, object: Object, transforms: Vec<Transform>) -> Item {
-    item(ItemKind::NameDef(NameDef {
+    item(ItemKind::NameDef(Box::new(NameDef {
         name: name(text),
         instance: instance(object, transforms),
-    }))
+    })))
 }
 
 pub fn transform(kind: TransformKind) -> Transform {

@@ -6,7 +6,7 @@
 
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// Identifies a file inside a [`SourceDb`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug, Default)]
@@ -86,19 +86,18 @@ pub struct SourceFile {
     pub path: Option<PathBuf>,
     pub text: Arc<str>,
     pub invalid_bytes: Vec<InvalidByte>,
-    pub lines: LineIndex,
+    /// Built on first use: most files of a large check never need it.
+    lines: OnceLock<LineIndex>,
 }
 
 impl SourceFile {
     pub fn from_text(name: impl Into<String>, path: Option<PathBuf>, text: impl Into<Arc<str>>) -> Self {
-        let text = text.into();
-        let lines = LineIndex::new(&text);
         SourceFile {
             name: name.into(),
             path,
-            text,
+            text: text.into(),
             invalid_bytes: Vec::new(),
-            lines,
+            lines: OnceLock::new(),
         }
     }
 
@@ -127,8 +126,12 @@ impl SourceFile {
         &self.text[span.range()]
     }
 
+    pub fn lines(&self) -> &LineIndex {
+        self.lines.get_or_init(|| LineIndex::new(&self.text))
+    }
+
     pub fn line_col(&self, offset: u32) -> LineCol {
-        self.lines.line_col(&self.text, offset, Encoding::Utf8)
+        self.lines().line_col(&self.text, offset, Encoding::Utf8)
     }
 }
 
