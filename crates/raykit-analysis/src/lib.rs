@@ -72,7 +72,8 @@ pub fn analyze(
 ) -> Analysis {
     let mut db = SourceDb::new();
     let root = db.add(SourceFile::from_bytes(name, path, bytes));
-    let mut preprocessed = raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
+    let mut preprocessed =
+        raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
     let parse = raykit_parser::parse(&preprocessed, &db, root);
     if !options.keep_tokens {
         preprocessed.tokens = Vec::new();

@@ -17,6 +17,7 @@ struct Measurement {
 
 /// Runs the binary once and reads its peak resident set from `wait4`, which
 /// reports that child alone.
+#[expect(clippy::zombie_processes, reason = "the child is reaped by wait4, which also measures it")]
 fn run_once(binary: &Path, scene: &Path) -> Measurement {
     let start = Instant::now();
     let child = Command::new(binary)
@@ -32,7 +33,11 @@ fn run_once(binary: &Path, scene: &Path) -> Measurement {
     let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
     let wall = start.elapsed();
     assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
-    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "check failed on {}", scene.display());
+    assert!(
+        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "check failed on {}",
+        scene.display()
+    );
     Measurement {
         wall,
         peak_rss_kib: usage.ru_maxrss,

@@ -52,7 +52,11 @@ fn main() -> ExitCode {
         Err(err) => {
             let usage = err.use_stderr();
             let _ = err.print();
-            return if usage { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if usage {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     match cli.command {

@@ -41,12 +41,19 @@ fn every_example_checks_without_errors() {
 fn errors_give_file_line_and_column_and_exit_1() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("bad.ray");
-    std::fs::write(&scene, "eyep 0 -8 0\n  sphere 1 2 3\nlight 1 flashlight 0 0 0\n").unwrap();
+    std::fs::write(
+        &scene,
+        "eyep 0 -8 0\n  sphere 1 2 3\nlight 1 flashlight 0 0 0\n",
+    )
+    .unwrap();
     let output = raykit().arg(&scene).output().unwrap();
     let report = text(&output);
     assert_eq!(output.status.code(), Some(1), "{report}");
     assert!(report.contains("bad.ray:2:3"), "{report}");
-    assert!(report.contains("`sphere` takes a radius and a centre: 4 numbers, found 3"), "{report}");
+    assert!(
+        report.contains("`sphere` takes a radius and a centre: 4 numbers, found 3"),
+        "{report}"
+    );
     assert!(report.contains("bad.ray:3:9"), "{report}");
     assert!(report.contains("2 errors"), "{report}");
 }
@@ -56,9 +63,15 @@ fn unreadable_files_and_bad_arguments_exit_2() {
     let output = raykit().arg("/no/such/scene.ray").output().unwrap();
     assert_eq!(output.status.code(), Some(2));
     assert!(text(&output).contains("cannot read /no/such/scene.ray"));
-    let output = Command::new(env!("CARGO_BIN_EXE_raykit")).arg("check").output().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_raykit"))
+        .arg("check")
+        .output()
+        .unwrap();
     assert_eq!(output.status.code(), Some(2), "no paths");
-    let output = Command::new(env!("CARGO_BIN_EXE_raykit")).arg("frobnicate").output().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_raykit"))
+        .arg("frobnicate")
+        .output()
+        .unwrap();
     assert_eq!(output.status.code(), Some(2), "unknown subcommand");
 }
 
@@ -70,7 +83,12 @@ fn reads_standard_input() {
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
-    child.stdin.take().unwrap().write_all(b"sphere 1 0 0\n").unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"sphere 1 0 0\n")
+        .unwrap();
     let output = child.wait_with_output().unwrap();
     let report = text(&output);
     assert_eq!(output.status.code(), Some(1), "{report}");
@@ -86,22 +104,40 @@ fn defines_and_include_dirs() {
     let scene = dir.path().join("scene.ray");
     std::fs::write(&scene, "#include <shapes.ray>\nBALL(RADIUS)\n").unwrap();
 
-    let output = raykit().arg(&scene).arg("-I").arg(&lib).arg("-DRADIUS=2").output().unwrap();
+    let output = raykit()
+        .arg(&scene)
+        .arg("-I")
+        .arg(&lib)
+        .arg("-DRADIUS=2")
+        .output()
+        .unwrap();
     assert_eq!(output.status.code(), Some(0), "{}", text(&output));
 
     let output = raykit().arg(&scene).arg("-I").arg(&lib).output().unwrap();
-    assert_eq!(output.status.code(), Some(1), "RADIUS undefined reads as a surface name: {}", text(&output));
+    assert_eq!(
+        output.status.code(),
+        Some(1),
+        "RADIUS undefined reads as a surface name: {}",
+        text(&output)
+    );
 
     let output = raykit().arg(&scene).output().unwrap();
     let report = text(&output);
     assert_eq!(output.status.code(), Some(1), "{report}");
-    assert!(report.contains("shapes.ray"), "the missing include is named: {report}");
+    assert!(
+        report.contains("shapes.ray"),
+        "the missing include is named: {report}"
+    );
 }
 
 #[test]
 fn errors_inside_an_include_land_in_that_file() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("part.ray"), "surface s diffuse 1 1 1\nbox s 0 0 0 1 1\n").unwrap();
+    std::fs::write(
+        dir.path().join("part.ray"),
+        "surface s diffuse 1 1 1\nbox s 0 0 0 1 1\n",
+    )
+    .unwrap();
     let scene = dir.path().join("main.ray");
     std::fs::write(&scene, "/* top */\n#include \"part.ray\"\n").unwrap();
     let output = raykit().arg(&scene).output().unwrap();

@@ -102,9 +102,17 @@ mod tests {
     #[test]
     fn shows_file_line_and_column() {
         let mut db = SourceDb::new();
-        let file = db.add(SourceFile::from_text("scene.ray", None, "eyep 0 0 0\nsphere 1 2 3\n"));
-        let diagnostic = Diagnostic::error("syntax", Span::new(file, 11, 17), "`sphere` takes 4 numbers, found 3")
-            .with_note("a sphere is `sphere [surface] radius x y z`");
+        let file = db.add(SourceFile::from_text(
+            "scene.ray",
+            None,
+            "eyep 0 0 0\nsphere 1 2 3\n",
+        ));
+        let diagnostic = Diagnostic::error(
+            "syntax",
+            Span::new(file, 11, 17),
+            "`sphere` takes 4 numbers, found 3",
+        )
+        .with_note("a sphere is `sphere [surface] radius x y z`");
         let text = render(&db, &diagnostic, false);
         assert!(text.contains("scene.ray:2:1"), "{text}");
         assert!(text.contains("`sphere` takes 4 numbers, found 3"), "{text}");

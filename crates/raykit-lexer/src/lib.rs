@@ -269,13 +269,125 @@ pub enum TokenKind {
 }
 
 /// All keywords, in the order of the grammar.
-pub const KEYWORDS: &[TokenKind] = &[TokenKind::KwEyep, TokenKind::KwLookp, TokenKind::KwUp, TokenKind::KwFov, TokenKind::KwAperture, TokenKind::KwFocaldist, TokenKind::KwEyesep, TokenKind::KwScreen, TokenKind::KwResolution, TokenKind::KwWindow, TokenKind::KwCrop, TokenKind::KwReport, TokenKind::KwVerbose, TokenKind::KwQuiet, TokenKind::KwMaxdepth, TokenKind::KwSample, TokenKind::KwJitter, TokenKind::KwNojitter, TokenKind::KwFilter, TokenKind::KwBox, TokenKind::KwGauss, TokenKind::KwContrast, TokenKind::KwCutoff, TokenKind::KwBackground, TokenKind::KwShadowtransp, TokenKind::KwOutfile, TokenKind::KwFrames, TokenKind::KwStarttime, TokenKind::KwShutter, TokenKind::KwFramelength, TokenKind::KwPrint, TokenKind::KwDefine, TokenKind::KwLight, TokenKind::KwAmbient, TokenKind::KwPoint, TokenKind::KwDirectional, TokenKind::KwExtended, TokenKind::KwSpot, TokenKind::KwArea, TokenKind::KwNoshadow, TokenKind::KwSurface, TokenKind::KwApplysurf, TokenKind::KwCursurf, TokenKind::KwDiffuse, TokenKind::KwSpecular, TokenKind::KwBody, TokenKind::KwSpecpow, TokenKind::KwReflect, TokenKind::KwReflective, TokenKind::KwTransp, TokenKind::KwTransparent, TokenKind::KwIndex, TokenKind::KwExtinct, TokenKind::KwTranslu, TokenKind::KwTranslucency, TokenKind::KwAtmosphere, TokenKind::KwMist, TokenKind::KwFog, TokenKind::KwFogdeck, TokenKind::KwName, TokenKind::KwObject, TokenKind::KwList, TokenKind::KwGrid, TokenKind::KwUnion, TokenKind::KwIntersect, TokenKind::KwDifference, TokenKind::KwEnd, TokenKind::KwSphere, TokenKind::KwPlane, TokenKind::KwDisc, TokenKind::KwCylinder, TokenKind::KwCone, TokenKind::KwTorus, TokenKind::KwTriangle, TokenKind::KwTriangleuv, TokenKind::KwPolygon, TokenKind::KwPoly, TokenKind::KwBlob, TokenKind::KwHeightfield, TokenKind::KwTranslate, TokenKind::KwScale, TokenKind::KwRotate, TokenKind::KwTransform, TokenKind::KwTexture, TokenKind::KwChecker, TokenKind::KwBlotch, TokenKind::KwBump, TokenKind::KwMarble, TokenKind::KwFbm, TokenKind::KwFbmbump, TokenKind::KwWood, TokenKind::KwGloss, TokenKind::KwCloud, TokenKind::KwSky, TokenKind::KwStripe, TokenKind::KwWindy, TokenKind::KwMount, TokenKind::KwImage, TokenKind::KwComponent, TokenKind::KwRange, TokenKind::KwSmooth, TokenKind::KwTextsurf, TokenKind::KwTile, TokenKind::KwMap, TokenKind::KwUv, TokenKind::KwSpherical, TokenKind::KwCylindrical, TokenKind::KwPlanar];
+pub const KEYWORDS: &[TokenKind] = &[
+    TokenKind::KwEyep,
+    TokenKind::KwLookp,
+    TokenKind::KwUp,
+    TokenKind::KwFov,
+    TokenKind::KwAperture,
+    TokenKind::KwFocaldist,
+    TokenKind::KwEyesep,
+    TokenKind::KwScreen,
+    TokenKind::KwResolution,
+    TokenKind::KwWindow,
+    TokenKind::KwCrop,
+    TokenKind::KwReport,
+    TokenKind::KwVerbose,
+    TokenKind::KwQuiet,
+    TokenKind::KwMaxdepth,
+    TokenKind::KwSample,
+    TokenKind::KwJitter,
+    TokenKind::KwNojitter,
+    TokenKind::KwFilter,
+    TokenKind::KwBox,
+    TokenKind::KwGauss,
+    TokenKind::KwContrast,
+    TokenKind::KwCutoff,
+    TokenKind::KwBackground,
+    TokenKind::KwShadowtransp,
+    TokenKind::KwOutfile,
+    TokenKind::KwFrames,
+    TokenKind::KwStarttime,
+    TokenKind::KwShutter,
+    TokenKind::KwFramelength,
+    TokenKind::KwPrint,
+    TokenKind::KwDefine,
+    TokenKind::KwLight,
+    TokenKind::KwAmbient,
+    TokenKind::KwPoint,
+    TokenKind::KwDirectional,
+    TokenKind::KwExtended,
+    TokenKind::KwSpot,
+    TokenKind::KwArea,
+    TokenKind::KwNoshadow,
+    TokenKind::KwSurface,
+    TokenKind::KwApplysurf,
+    TokenKind::KwCursurf,
+    TokenKind::KwDiffuse,
+    TokenKind::KwSpecular,
+    TokenKind::KwBody,
+    TokenKind::KwSpecpow,
+    TokenKind::KwReflect,
+    TokenKind::KwReflective,
+    TokenKind::KwTransp,
+    TokenKind::KwTransparent,
+    TokenKind::KwIndex,
+    TokenKind::KwExtinct,
+    TokenKind::KwTranslu,
+    TokenKind::KwTranslucency,
+    TokenKind::KwAtmosphere,
+    TokenKind::KwMist,
+    TokenKind::KwFog,
+    TokenKind::KwFogdeck,
+    TokenKind::KwName,
+    TokenKind::KwObject,
+    TokenKind::KwList,
+    TokenKind::KwGrid,
+    TokenKind::KwUnion,
+    TokenKind::KwIntersect,
+    TokenKind::KwDifference,
+    TokenKind::KwEnd,
+    TokenKind::KwSphere,
+    TokenKind::KwPlane,
+    TokenKind::KwDisc,
+    TokenKind::KwCylinder,
+    TokenKind::KwCone,
+    TokenKind::KwTorus,
+    TokenKind::KwTriangle,
+    TokenKind::KwTriangleuv,
+    TokenKind::KwPolygon,
+    TokenKind::KwPoly,
+    TokenKind::KwBlob,
+    TokenKind::KwHeightfield,
+    TokenKind::KwTranslate,
+    TokenKind::KwScale,
+    TokenKind::KwRotate,
+    TokenKind::KwTransform,
+    TokenKind::KwTexture,
+    TokenKind::KwChecker,
+    TokenKind::KwBlotch,
+    TokenKind::KwBump,
+    TokenKind::KwMarble,
+    TokenKind::KwFbm,
+    TokenKind::KwFbmbump,
+    TokenKind::KwWood,
+    TokenKind::KwGloss,
+    TokenKind::KwCloud,
+    TokenKind::KwSky,
+    TokenKind::KwStripe,
+    TokenKind::KwWindy,
+    TokenKind::KwMount,
+    TokenKind::KwImage,
+    TokenKind::KwComponent,
+    TokenKind::KwRange,
+    TokenKind::KwSmooth,
+    TokenKind::KwTextsurf,
+    TokenKind::KwTile,
+    TokenKind::KwMap,
+    TokenKind::KwUv,
+    TokenKind::KwSpherical,
+    TokenKind::KwCylindrical,
+    TokenKind::KwPlanar,
+];
 
 impl TokenKind {
     pub fn is_trivia(self) -> bool {
         matches!(
             self,
-            TokenKind::Whitespace | TokenKind::Newline | TokenKind::Comment | TokenKind::UnterminatedComment
+            TokenKind::Whitespace
+                | TokenKind::Newline
+                | TokenKind::Comment
+                | TokenKind::UnterminatedComment
         )
     }
 
@@ -455,11 +567,13 @@ impl Token {
 /// token; bytes that start no token come out as [`TokenKind::Error`].
 /// `base` is added to every offset (for re-lexing a part of a file).
 pub fn lex(text: &str, base: u32) -> impl Iterator<Item = Token> + '_ {
-    TokenKind::lexer(text).spanned().map(move |(kind, range)| Token {
-        kind: kind.unwrap_or(TokenKind::Error),
-        start: base + range.start as u32,
-        len: (range.end - range.start) as u32,
-    })
+    TokenKind::lexer(text)
+        .spanned()
+        .map(move |(kind, range)| Token {
+            kind: kind.unwrap_or(TokenKind::Error),
+            start: base + range.start as u32,
+            len: (range.end - range.start) as u32,
+        })
 }
 
 /// All tokens of `text`, trivia included: the lossless view for the

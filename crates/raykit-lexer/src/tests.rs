@@ -11,7 +11,9 @@ fn kinds(text: &str) -> Vec<(TokenKind, &str)> {
 
 #[test]
 fn numbers_in_every_form() {
-    for n in ["123", "123.", "123.45", ".5", "1e3", "1.5e-3", "1.E+2", ".5e2"] {
+    for n in [
+        "123", "123.", "123.45", ".5", "1e3", "1.5e-3", "1.E+2", ".5e2",
+    ] {
         assert_eq!(kinds(n), vec![(TokenKind::Number, n)], "{n}");
     }
 }
@@ -32,7 +34,9 @@ fn signs_are_separate_tokens() {
 
 #[test]
 fn names_keep_dots_dashes_and_underscores() {
-    for n in ["s-1", "red.2", "my_surf", "a-b", "Sphere", "spherex", "wood2"] {
+    for n in [
+        "s-1", "red.2", "my_surf", "a-b", "Sphere", "spherex", "wood2",
+    ] {
         assert_eq!(kinds(n), vec![(TokenKind::Name, n)], "{n}");
     }
 }
@@ -59,20 +63,33 @@ fn keywords_and_synonyms() {
 
 #[test]
 fn filenames() {
-    for f in ["../img/mandrill.rle", "/usr/u/utah/img/mandrill.rle", "assets/testcard.img", "//host/x", "./a"] {
+    for f in [
+        "../img/mandrill.rle",
+        "/usr/u/utah/img/mandrill.rle",
+        "assets/testcard.img",
+        "//host/x",
+        "./a",
+    ] {
         assert_eq!(kinds(f), vec![(TokenKind::Filename, f)], "{f}");
     }
     assert_eq!(kinds("planet.map"), vec![(TokenKind::Name, "planet.map")]);
     assert_eq!(
         kinds("length / 2"),
-        vec![(TokenKind::Name, "length"), (TokenKind::Slash, "/"), (TokenKind::Number, "2")]
+        vec![
+            (TokenKind::Name, "length"),
+            (TokenKind::Slash, "/"),
+            (TokenKind::Number, "2")
+        ]
     );
 }
 
 #[test]
 fn comments_and_directives() {
     let text = "/* a * b */ sphere\n#define X(a) scale a \\\n a a\nX(1)";
-    let all: Vec<_> = tokenize(text).into_iter().map(|t| (t.kind, &text[t.range()])).collect();
+    let all: Vec<_> = tokenize(text)
+        .into_iter()
+        .map(|t| (t.kind, &text[t.range()]))
+        .collect();
     assert_eq!(all[0], (TokenKind::Comment, "/* a * b */"));
     assert!(all.contains(&(TokenKind::Directive, "#define X(a) scale a \\\n a a")));
 }
@@ -88,7 +105,14 @@ fn unterminated_comment_runs_to_the_end() {
 
 #[test]
 fn stray_bytes_are_error_tokens() {
-    assert_eq!(kinds("sphere @ 1"), vec![(TokenKind::KwSphere, "sphere"), (TokenKind::Error, "@"), (TokenKind::Number, "1")]);
+    assert_eq!(
+        kinds("sphere @ 1"),
+        vec![
+            (TokenKind::KwSphere, "sphere"),
+            (TokenKind::Error, "@"),
+            (TokenKind::Number, "1")
+        ]
+    );
     assert_eq!(kinds("é"), vec![(TokenKind::Error, "é")]);
 }
 

@@ -11,7 +11,11 @@ pub(crate) enum Count {
     Exactly(usize),
     OneOf(&'static [usize]),
     /// `base + step * k` for some k >= `min_steps`.
-    Steps { base: usize, step: usize, min_steps: usize },
+    Steps {
+        base: usize,
+        step: usize,
+        min_steps: usize,
+    },
 }
 
 impl Count {
@@ -19,9 +23,11 @@ impl Count {
         match self {
             Count::Exactly(k) => n == k,
             Count::OneOf(ks) => ks.contains(&n),
-            Count::Steps { base, step, min_steps } => {
-                n >= base + step * min_steps && (n - base) % step == 0
-            }
+            Count::Steps {
+                base,
+                step,
+                min_steps,
+            } => n >= base + step * min_steps && (n - base).is_multiple_of(step),
         }
     }
 
@@ -40,7 +46,11 @@ impl Count {
                 text.push_str(" numbers");
                 text
             }
-            Count::Steps { base, step, min_steps } => {
+            Count::Steps {
+                base,
+                step,
+                min_steps,
+            } => {
                 let least = base + step * min_steps;
                 if base == 0 {
                     format!("a multiple of {step} numbers, at least {least}")
@@ -63,7 +73,11 @@ pub(crate) struct Signature {
 
 impl Signature {
     pub const fn new(keyword: &'static str, meaning: &'static str, count: Count) -> Self {
-        Signature { keyword, meaning, count }
+        Signature {
+            keyword,
+            meaning,
+            count,
+        }
     }
 
     pub fn mismatch(&self, found: usize) -> Option<String> {
@@ -96,13 +110,30 @@ mod tests {
             sphere.mismatch(3).as_deref(),
             Some("`sphere` takes a radius and a centre: 4 numbers, found 3")
         );
-        let fov = Signature::new("fov", "a horizontal and an optional vertical angle", Count::OneOf(&[1, 2]));
+        let fov = Signature::new(
+            "fov",
+            "a horizontal and an optional vertical angle",
+            Count::OneOf(&[1, 2]),
+        );
         assert_eq!(
             fov.mismatch(3).as_deref(),
-            Some("`fov` takes a horizontal and an optional vertical angle: 1 or 2 numbers, found 3")
+            Some(
+                "`fov` takes a horizontal and an optional vertical angle: 1 or 2 numbers, found 3"
+            )
         );
-        let polygon = Signature::new("polygon", "its vertices", Count::Steps { base: 0, step: 3, min_steps: 3 });
+        let polygon = Signature::new(
+            "polygon",
+            "its vertices",
+            Count::Steps {
+                base: 0,
+                step: 3,
+                min_steps: 3,
+            },
+        );
         assert!(polygon.mismatch(12).is_none());
-        assert!(polygon.mismatch(6).unwrap().contains("a multiple of 3 numbers, at least 9"));
+        assert!(polygon
+            .mismatch(6)
+            .unwrap()
+            .contains("a multiple of 3 numbers, at least 9"));
     }
 }

@@ -92,22 +92,52 @@ pub struct Item {
 
 #[derive(Clone, PartialEq, Debug)]
 pub enum ItemKind {
-    Eyep { position: Vector, transforms: Vec<Transform> },
+    Eyep {
+        position: Vector,
+        transforms: Vec<Transform>,
+    },
     Lookp(Vector),
     Up(Vector),
-    Fov { horizontal: Expr, vertical: Option<Expr> },
+    Fov {
+        horizontal: Expr,
+        vertical: Option<Expr>,
+    },
     Aperture(Expr),
     Focaldist(Expr),
     Eyesep(Expr),
     /// `screen` or its synonym `resolution`.
-    Screen { x: Expr, y: Expr },
-    Window { min_x: Expr, max_x: Expr, min_y: Expr, max_y: Expr },
-    Crop { left: Expr, right: Expr, bottom: Expr, top: Expr },
-    Report { verbose: bool, quiet: bool, lines: Option<Expr>, file: Option<Name> },
+    Screen {
+        x: Expr,
+        y: Expr,
+    },
+    Window {
+        min_x: Expr,
+        max_x: Expr,
+        min_y: Expr,
+        max_y: Expr,
+    },
+    Crop {
+        left: Expr,
+        right: Expr,
+        bottom: Expr,
+        top: Expr,
+    },
+    Report {
+        verbose: bool,
+        quiet: bool,
+        lines: Option<Expr>,
+        file: Option<Name>,
+    },
     Maxdepth(Expr),
     /// `jitter`: Some(true), `nojitter`: Some(false).
-    Sample { samples: Expr, jitter: Option<bool> },
-    Filter { kind: FilterKind, width: Option<Expr> },
+    Sample {
+        samples: Expr,
+        jitter: Option<bool>,
+    },
+    Filter {
+        kind: FilterKind,
+        width: Option<Expr>,
+    },
     Contrast(Color),
     Cutoff(Intensity),
     Background(Color),
@@ -118,7 +148,10 @@ pub enum ItemKind {
     Shutter(Expr),
     Framelength(Expr),
     Print(Expr),
-    Define { name: Name, value: Expr },
+    Define {
+        name: Name,
+        value: Expr,
+    },
     Light(Box<Light>),
     Atmosphere(Box<Atmosphere>),
     SurfaceDef(SurfaceDef),
@@ -147,11 +180,29 @@ pub struct Light {
 #[derive(Clone, PartialEq, Debug)]
 pub enum LightKind {
     Ambient,
-    Point { position: Vector },
-    Directional { direction: Vector },
-    Extended { radius: Expr, position: Vector },
-    Spot { from: Vector, to: Vector, falloff: Expr, angles: Option<(Expr, Expr)> },
-    Area { corner: Vector, u_corner: Vector, u_samples: Expr, v_corner: Vector, v_samples: Expr },
+    Point {
+        position: Vector,
+    },
+    Directional {
+        direction: Vector,
+    },
+    Extended {
+        radius: Expr,
+        position: Vector,
+    },
+    Spot {
+        from: Vector,
+        to: Vector,
+        falloff: Expr,
+        angles: Option<(Expr, Expr)>,
+    },
+    Area {
+        corner: Vector,
+        u_corner: Vector,
+        u_samples: Expr,
+        v_corner: Vector,
+        v_samples: Expr,
+    },
 }
 
 /// `surface NAME [Surface]`.
@@ -198,7 +249,11 @@ pub enum SurfaceComponentKind {
     Index(Expr),
     Extinct(Expr),
     /// `translu` or `translucency`: strength, colour, specular exponent.
-    Translu { strength: Expr, color: Color, specpow: Expr },
+    Translu {
+        strength: Expr,
+        color: Color,
+        specpow: Expr,
+    },
     Noshadow,
 }
 
@@ -217,8 +272,16 @@ pub struct Effect {
 
 #[derive(Clone, PartialEq, Debug)]
 pub enum EffectKind {
-    Mist { color: Color, thinness: Color, zero: Expr, scale: Expr },
-    Fog { color: Color, thinness: Color },
+    Mist {
+        color: Color,
+        thinness: Color,
+        zero: Expr,
+        scale: Expr,
+    },
+    Fog {
+        color: Color,
+        thinness: Color,
+    },
     Fogdeck {
         altitude: Expr,
         offset: Expr,
@@ -254,13 +317,21 @@ pub struct Object {
 
 #[derive(Clone, PartialEq, Debug)]
 pub enum ObjectKind {
-    Primitive { surface: Option<Surface>, primitive: Primitive },
+    Primitive {
+        surface: Option<Surface>,
+        primitive: Primitive,
+    },
     Aggregate(Aggregate),
     /// `object [Surface] NAME`: an instance of a named object.
-    Reference { surface: Option<Surface>, name: Name },
+    Reference {
+        surface: Option<Surface>,
+        name: Name,
+    },
     /// A primitive whose arguments could not be read; its surface is kept
     /// so that the surface still counts as used.
-    Invalid { surface: Option<Surface> },
+    Invalid {
+        surface: Option<Surface>,
+    },
 }
 
 #[derive(Clone, PartialEq, Debug)]
@@ -285,7 +356,10 @@ pub enum AggregateKind {
 /// primitives, and each would otherwise take the size of the largest.
 #[derive(Clone, PartialEq, Debug)]
 pub enum Primitive {
-    Sphere { radius: Expr, center: Vector },
+    Sphere {
+        radius: Expr,
+        center: Vector,
+    },
     Box(Box<BoxCorners>),
     Plane(Box<PlaneData>),
     Disc(Box<DiscData>),
@@ -293,15 +367,28 @@ pub enum Primitive {
     Cone(Box<ConeData>),
     Torus(Box<TorusData>),
     /// Flat triangle.
-    Triangle { vertices: Box<[Vector; 3]> },
+    Triangle {
+        vertices: Box<[Vector; 3]>,
+    },
     /// Phong-shaded triangle: a vertex and a normal, three times.
-    PhongTriangle { vertices: Box<[(Vector, Vector); 3]> },
+    PhongTriangle {
+        vertices: Box<[(Vector, Vector); 3]>,
+    },
     /// Vertex, normal and (u, v), three times.
-    TriangleUv { vertices: Box<[UvVertex; 3]> },
+    TriangleUv {
+        vertices: Box<[UvVertex; 3]>,
+    },
     /// `polygon` or `poly`.
-    Polygon { vertices: Vec<Vector> },
-    Blob { threshold: Expr, elements: Vec<BlobElement> },
-    Heightfield { file: Name },
+    Polygon {
+        vertices: Vec<Vector>,
+    },
+    Blob {
+        threshold: Expr,
+        elements: Vec<BlobElement>,
+    },
+    Heightfield {
+        file: Name,
+    },
 }
 
 #[derive(Clone, PartialEq, Debug)]
@@ -372,9 +459,15 @@ pub enum TransformKind {
     Translate(Vector),
     Scale(Vector),
     /// Axis, then the angle in degrees.
-    Rotate { axis: Vector, angle: Expr },
+    Rotate {
+        axis: Vector,
+        angle: Expr,
+    },
     /// A 3x3 matrix row by row, and an optional translation.
-    Matrix { rows: Box<[Expr; 9]>, translation: Option<Box<Vector>> },
+    Matrix {
+        rows: Box<[Expr; 9]>,
+        translation: Option<Box<Vector>>,
+    },
 }
 
 #[derive(Clone, PartialEq, Debug)]
@@ -389,16 +482,59 @@ pub struct Texture {
 #[derive(Clone, PartialEq, Debug)]
 pub enum TextureKind {
     Checker(Surface),
-    Blotch { blend: Expr, surface: Surface },
-    Bump { scale: Expr },
-    Marble { colormap: Option<Name> },
-    Fbm { offset: Expr, scale: Expr, h: Expr, lambda: Expr, octaves: Expr, threshold: Expr, colormap: Option<Name> },
-    FbmBump { offset: Expr, scale: Expr, h: Expr, lambda: Expr, octaves: Expr },
+    Blotch {
+        blend: Expr,
+        surface: Surface,
+    },
+    Bump {
+        scale: Expr,
+    },
+    Marble {
+        colormap: Option<Name>,
+    },
+    Fbm {
+        offset: Expr,
+        scale: Expr,
+        h: Expr,
+        lambda: Expr,
+        octaves: Expr,
+        threshold: Expr,
+        colormap: Option<Name>,
+    },
+    FbmBump {
+        offset: Expr,
+        scale: Expr,
+        h: Expr,
+        lambda: Expr,
+        octaves: Expr,
+    },
     Wood,
-    Gloss { glossiness: Expr },
-    Cloud { scale: Expr, h: Expr, lambda: Expr, octaves: Expr, cthresh: Expr, lthresh: Expr, transcale: Expr },
-    Sky { scale: Expr, h: Expr, lambda: Expr, octaves: Expr, cthresh: Expr, lthresh: Expr },
-    Stripe { surface: Surface, width: Expr, bump: Expr, mapping: Option<Mapping> },
+    Gloss {
+        glossiness: Expr,
+    },
+    Cloud {
+        scale: Expr,
+        h: Expr,
+        lambda: Expr,
+        octaves: Expr,
+        cthresh: Expr,
+        lthresh: Expr,
+        transcale: Expr,
+    },
+    Sky {
+        scale: Expr,
+        h: Expr,
+        lambda: Expr,
+        octaves: Expr,
+        cthresh: Expr,
+        lthresh: Expr,
+    },
+    Stripe {
+        surface: Surface,
+        width: Expr,
+        bump: Expr,
+        mapping: Option<Mapping>,
+    },
     Windy {
         scale: Expr,
         wind_scale: Expr,
@@ -409,8 +545,15 @@ pub enum TextureKind {
         hscale: Expr,
         offset: Expr,
     },
-    Mount { colormap: Name, turbulence: Expr, slope: Expr },
-    Image { file: Name, options: Vec<ImageOption> },
+    Mount {
+        colormap: Name,
+        turbulence: Expr,
+        slope: Expr,
+    },
+    Image {
+        file: Name,
+        options: Vec<ImageOption>,
+    },
     /// A texture whose arguments could not be read.
     Invalid,
 }
@@ -426,10 +569,16 @@ pub struct ImageOption {
 pub enum ImageOptionKind {
     Component(Component),
     /// Note the order: high first.
-    Range { high: Expr, low: Expr },
+    Range {
+        high: Expr,
+        low: Expr,
+    },
     Smooth,
     Textsurf(Surface),
-    Tile { u: Expr, v: Expr },
+    Tile {
+        u: Expr,
+        v: Expr,
+    },
     Map(Mapping),
 }
 

@@ -48,7 +48,11 @@ pub(crate) fn to_diagnostic(c: &TokenContext<'_>, error: &Rich<'_, TokenKind>) -
         RichReason::ExpectedFound { expected, .. } => {
             let mut wanted: Vec<String> = expected.iter().filter_map(describe_pattern).collect();
             wanted.sort();
-            format!("expected {}, found {}", list_alternatives(wanted), describe_token(c, at.start))
+            format!(
+                "expected {}, found {}",
+                list_alternatives(wanted),
+                describe_token(c, at.start)
+            )
         }
     };
     let mut diagnostic = Diagnostic::error("syntax", c.span(at), message);
@@ -59,11 +63,18 @@ pub(crate) fn to_diagnostic(c: &TokenContext<'_>, error: &Rich<'_, TokenKind>) -
 }
 
 /// Says which macro produced the tokens at fault, outermost use last.
-fn with_macro_notes(c: &TokenContext<'_>, mut diagnostic: Diagnostic, expansion: ExpansionId) -> Diagnostic {
+fn with_macro_notes(
+    c: &TokenContext<'_>,
+    mut diagnostic: Diagnostic,
+    expansion: ExpansionId,
+) -> Diagnostic {
     for step in c.pre.expansion_chain(expansion) {
         diagnostic = diagnostic.with_related(
             step.definition,
-            format!("in the expansion of macro `{}`, defined here", step.macro_name),
+            format!(
+                "in the expansion of macro `{}`, defined here",
+                step.macro_name
+            ),
         );
     }
     diagnostic

@@ -20,7 +20,9 @@ fn number<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, Expr, Extr
     })
 }
 
-fn sign<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, (UnaryOp, raykit_span::Span), Extra<'s>> + Clone {
+fn sign<'s>(
+    c: &'s TokenContext<'s>,
+) -> impl Parser<'s, Tokens<'s>, (UnaryOp, raykit_span::Span), Extra<'s>> + Clone {
     select! {
         TokenKind::Minus => UnaryOp::Neg,
         TokenKind::Plus => UnaryOp::Plus,
@@ -39,7 +41,10 @@ fn variable<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, Name, Ex
     })
 }
 
-fn paren_delimited<'s, P>(c: &'s TokenContext<'s>, inner: P) -> impl Parser<'s, Tokens<'s>, Expr, Extra<'s>> + Clone
+fn paren_delimited<'s, P>(
+    c: &'s TokenContext<'s>,
+    inner: P,
+) -> impl Parser<'s, Tokens<'s>, Expr, Extra<'s>> + Clone
 where
     P: Parser<'s, Tokens<'s>, Expr, Extra<'s>> + Clone + 's,
 {
@@ -97,7 +102,7 @@ fn inner_expr<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, Expr, 
                 kind: ExprKind::Var(Box::new(name)),
             }),
             paren_delimited(c, expr.clone()),
-            misread_path.clone(),
+            misread_path,
         ))
         .labelled("a number, a name or `(`")
         .boxed();
@@ -110,10 +115,12 @@ fn inner_expr<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, Expr, 
                     Some(exponent) => binary(BinaryOp::Pow, base, exponent),
                     None => base,
                 });
-            sign(c).repeated().foldr(power, |(op, at), operand: Expr| Expr {
-                span: at.join(operand.span),
-                kind: ExprKind::Unary(op, Box::new(operand)),
-            })
+            sign(c)
+                .repeated()
+                .foldr(power, |(op, at), operand: Expr| Expr {
+                    span: at.join(operand.span),
+                    kind: ExprKind::Unary(op, Box::new(operand)),
+                })
         })
         .boxed();
 
@@ -123,7 +130,7 @@ fn inner_expr<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, Expr, 
             TokenKind::Percent => BinaryOp::Mod,
         };
         // `a /b` lexes as the name `a` and the file name `/b`.
-        let misread_division = misread_path.clone().map(|path| (BinaryOp::Div, path));
+        let misread_division = misread_path.map(|path| (BinaryOp::Div, path));
         let product = unary
             .clone()
             .foldl(
@@ -137,7 +144,9 @@ fn inner_expr<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, Expr, 
         };
         product
             .clone()
-            .foldl(sum_op.then(product).repeated(), |l, (op, r)| binary(op, l, r))
+            .foldl(sum_op.then(product).repeated(), |l, (op, r)| {
+                binary(op, l, r)
+            })
             .boxed()
     })
 }
@@ -150,6 +159,8 @@ fn binary(op: BinaryOp, left: Expr, right: Expr) -> Expr {
 }
 
 /// A parenthesised argument: `( ... )` with the whole expression language.
-pub(crate) fn paren_argument<'s>(c: &'s TokenContext<'s>) -> impl Parser<'s, Tokens<'s>, Expr, Extra<'s>> + Clone {
+pub(crate) fn paren_argument<'s>(
+    c: &'s TokenContext<'s>,
+) -> impl Parser<'s, Tokens<'s>, Expr, Extra<'s>> + Clone {
     paren_delimited(c, inner_expr(c))
 }

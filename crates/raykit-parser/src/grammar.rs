@@ -68,7 +68,12 @@ impl Args {
 }
 
 /// Checks a run against `signature`, reporting a mismatch at `at`.
-fn check(signature: Signature, args: Vec<Expr>, at: SimpleSpan, emitter: &mut Emitter<Rich<'_, T>>) -> Option<Args> {
+fn check(
+    signature: Signature,
+    args: Vec<Expr>,
+    at: SimpleSpan,
+    emitter: &mut Emitter<Rich<'_, T>>,
+) -> Option<Args> {
     match signature.mismatch(args.len()) {
         Some(message) => {
             emitter.emit(Rich::custom(at, message));
@@ -94,7 +99,12 @@ fn keyword<'s>(text: &'static str) -> impl Parser<'s, Tokens<'s>, T, Extra<'s>> 
         "translu" => &[T::KwTranslu, T::KwTranslucency],
         "screen" => &[T::KwScreen, T::KwResolution],
         "polygon" => &[T::KwPolygon, T::KwPoly],
-        _ => std::slice::from_ref(KEYWORDS.iter().find(|k| k.keyword_text() == Some(text)).unwrap_or(&T::Error)),
+        _ => std::slice::from_ref(
+            KEYWORDS
+                .iter()
+                .find(|k| k.keyword_text() == Some(text))
+                .unwrap_or(&T::Error),
+        ),
     };
     one_of(spellings)
 }
@@ -192,7 +202,10 @@ impl<'s> Grammar<'s> {
                 let at: SimpleSpan = e.span();
                 let text = c.text(at.start);
                 if kind != T::Name {
-                    emitter.emit(Rich::custom(at, format!("`{text}` is a keyword and cannot name {what}")));
+                    emitter.emit(Rich::custom(
+                        at,
+                        format!("`{text}` is a keyword and cannot name {what}"),
+                    ));
                 }
                 Name {
                     text: text.into(),
@@ -226,13 +239,17 @@ impl<'s> Grammar<'s> {
                 .map(move |args| args.map(|mut a| make(a.vector())))
                 .boxed()
         };
-        let scalar = |kw: &'static str, meaning: &'static str, make: fn(Expr) -> SurfaceComponentKind| {
-            self.bounded(one(kw, meaning), 1)
-                .map(move |args| args.map(|mut a| make(a.expr())))
-                .boxed()
-        };
+        let scalar =
+            |kw: &'static str, meaning: &'static str, make: fn(Expr) -> SurfaceComponentKind| {
+                self.bounded(one(kw, meaning), 1)
+                    .map(move |args| args.map(|mut a| make(a.expr())))
+                    .boxed()
+            };
         let translu = self
-            .bounded(exactly("translu", "a strength, a colour and a specular exponent", 5), 5)
+            .bounded(
+                exactly("translu", "a strength, a colour and a specular exponent", 5),
+                5,
+            )
             .map(|args| {
                 args.map(|mut a| SurfaceComponentKind::Translu {
                     strength: a.expr(),
@@ -244,20 +261,55 @@ impl<'s> Grammar<'s> {
         let reflect = scalar("reflect", "a reflectivity", SurfaceComponentKind::Reflect);
         let transp = scalar("transp", "a transparency", SurfaceComponentKind::Transp);
         KeywordTable::new(vec![
-            (T::KwAmbient, color("ambient", SurfaceComponentKind::Ambient)),
-            (T::KwDiffuse, color("diffuse", SurfaceComponentKind::Diffuse)),
-            (T::KwSpecular, color("specular", SurfaceComponentKind::Specular)),
+            (
+                T::KwAmbient,
+                color("ambient", SurfaceComponentKind::Ambient),
+            ),
+            (
+                T::KwDiffuse,
+                color("diffuse", SurfaceComponentKind::Diffuse),
+            ),
+            (
+                T::KwSpecular,
+                color("specular", SurfaceComponentKind::Specular),
+            ),
             (T::KwBody, color("body", SurfaceComponentKind::Body)),
-            (T::KwSpecpow, scalar("specpow", "a specular exponent", SurfaceComponentKind::Specpow)),
+            (
+                T::KwSpecpow,
+                scalar(
+                    "specpow",
+                    "a specular exponent",
+                    SurfaceComponentKind::Specpow,
+                ),
+            ),
             (T::KwReflect, reflect.clone()),
             (T::KwReflective, reflect),
             (T::KwTransp, transp.clone()),
             (T::KwTransparent, transp),
-            (T::KwIndex, scalar("index", "an index of refraction", SurfaceComponentKind::Index)),
-            (T::KwExtinct, scalar("extinct", "an extinction coefficient", SurfaceComponentKind::Extinct)),
+            (
+                T::KwIndex,
+                scalar(
+                    "index",
+                    "an index of refraction",
+                    SurfaceComponentKind::Index,
+                ),
+            ),
+            (
+                T::KwExtinct,
+                scalar(
+                    "extinct",
+                    "an extinction coefficient",
+                    SurfaceComponentKind::Extinct,
+                ),
+            ),
             (T::KwTranslu, translu.clone()),
             (T::KwTranslucency, translu),
-            (T::KwNoshadow, just(T::KwNoshadow).to(Some(SurfaceComponentKind::Noshadow)).boxed()),
+            (
+                T::KwNoshadow,
+                just(T::KwNoshadow)
+                    .to(Some(SurfaceComponentKind::Noshadow))
+                    .boxed(),
+            ),
         ])
     }
 
@@ -303,18 +355,26 @@ impl<'s> Grammar<'s> {
 
     fn surface(&self) -> P<'s, Surface> {
         self.optional_surface()
-            .try_map(|surface, at| surface.ok_or_else(|| Rich::custom(at, "expected a surface".to_owned())))
+            .try_map(|surface, at| {
+                surface.ok_or_else(|| Rich::custom(at, "expected a surface".to_owned()))
+            })
             .labelled("a surface")
             .boxed()
     }
 
     pub(crate) fn transforms(&self) -> P<'s, Vec<Transform>> {
         let c = self.c;
-        let vector = |kw: &'static str, meaning: &'static str, make: fn(Vector) -> TransformKind| {
-            self.run(exactly(kw, meaning, 3)).map(move |a| a.map(|mut a| make(a.vector())))
-        };
+        let vector =
+            |kw: &'static str, meaning: &'static str, make: fn(Vector) -> TransformKind| {
+                self.run(exactly(kw, meaning, 3))
+                    .map(move |a| a.map(|mut a| make(a.vector())))
+            };
         let rotate = self
-            .run(exactly("rotate", "an axis x y z and an angle in degrees", 4))
+            .run(exactly(
+                "rotate",
+                "an axis x y z and an angle in degrees",
+                4,
+            ))
             .map(|a| {
                 a.map(|mut a| TransformKind::Rotate {
                     axis: a.vector(),
@@ -322,7 +382,11 @@ impl<'s> Grammar<'s> {
                 })
             });
         let matrix = self
-            .run(one_of_counts("transform", "a 3x3 matrix row by row and an optional translation", &[9, 12]))
+            .run(one_of_counts(
+                "transform",
+                "a 3x3 matrix row by row and an optional translation",
+                &[9, 12],
+            ))
             .map(|a| {
                 a.map(|mut a| {
                     let rows = Box::new(std::array::from_fn(|_| a.expr()));
@@ -331,8 +395,14 @@ impl<'s> Grammar<'s> {
                 })
             });
         let table = KeywordTable::new(vec![
-            (T::KwTranslate, vector("translate", "x y z", TransformKind::Translate).boxed()),
-            (T::KwScale, vector("scale", "x y z factors", TransformKind::Scale).boxed()),
+            (
+                T::KwTranslate,
+                vector("translate", "x y z", TransformKind::Translate).boxed(),
+            ),
+            (
+                T::KwScale,
+                vector("scale", "x y z factors", TransformKind::Scale).boxed(),
+            ),
             (T::KwRotate, rotate.boxed()),
             (T::KwTransform, matrix.boxed()),
         ]);
@@ -367,12 +437,16 @@ impl<'s> Grammar<'s> {
         )))
         .map(|(kind, args)| {
             args.map(|mut a| {
-                let axes = (a.remaining() == 9).then(|| Box::new([a.vector(), a.vector(), a.vector()]));
+                let axes =
+                    (a.remaining() == 9).then(|| Box::new([a.vector(), a.vector(), a.vector()]));
                 (kind, axes)
             })
         });
         just(T::KwMap)
-            .ignore_then(choice((just(T::KwUv).to(Some((MappingKind::Uv, None))), projection)))
+            .ignore_then(choice((
+                just(T::KwUv).to(Some((MappingKind::Uv, None))),
+                projection,
+            )))
             .map_with(move |found, e| {
                 found.map(|(kind, axes)| Mapping {
                     kind,
@@ -404,19 +478,22 @@ impl<'s> Grammar<'s> {
             just(T::KwComponent)
                 .ignore_then(component)
                 .map(|which| Some(ImageOptionKind::Component(which))),
-            pair("range", "the high and the low value")
-                .map(|a| {
-                    a.map(|mut a| ImageOptionKind::Range {
-                        high: a.expr(),
-                        low: a.expr(),
-                    })
-                }),
+            pair("range", "the high and the low value").map(|a| {
+                a.map(|mut a| ImageOptionKind::Range {
+                    high: a.expr(),
+                    low: a.expr(),
+                })
+            }),
             just(T::KwSmooth).to(Some(ImageOptionKind::Smooth)),
             just(T::KwTextsurf)
                 .ignore_then(self.surface())
                 .map(|s| Some(ImageOptionKind::Textsurf(s))),
-            pair("tile", "the u and v repetitions")
-                .map(|a| a.map(|mut a| ImageOptionKind::Tile { u: a.expr(), v: a.expr() })),
+            pair("tile", "the u and v repetitions").map(|a| {
+                a.map(|mut a| ImageOptionKind::Tile {
+                    u: a.expr(),
+                    v: a.expr(),
+                })
+            }),
             self.mapping().map(|m| m.map(ImageOptionKind::Map)),
         ));
         option
@@ -435,7 +512,10 @@ impl<'s> Grammar<'s> {
     }
 
     fn texture_kind(&self) -> P<'s, TextureKind> {
-        let numbers = |kw: &'static str, meaning: &'static str, n: usize, make: fn(&mut Args) -> TextureKind| {
+        let numbers = |kw: &'static str,
+                       meaning: &'static str,
+                       n: usize,
+                       make: fn(&mut Args) -> TextureKind| {
             self.run(exactly(kw, meaning, n))
                 .map(move |a| a.map_or(TextureKind::Invalid, |mut a| make(&mut a)))
         };
@@ -443,11 +523,18 @@ impl<'s> Grammar<'s> {
             .run(one("blotch", "a blend factor"))
             .then(self.surface())
             .map(|(a, surface)| match a {
-                Some(mut a) => TextureKind::Blotch { blend: a.expr(), surface },
+                Some(mut a) => TextureKind::Blotch {
+                    blend: a.expr(),
+                    surface,
+                },
                 None => TextureKind::Invalid,
             });
         let fbm = self
-            .run(exactly("fbm", "an offset, a scale, h, lambda, octaves and a threshold", 6))
+            .run(exactly(
+                "fbm",
+                "an offset, a scale, h, lambda, octaves and a threshold",
+                6,
+            ))
             .then(self.filename().or_not())
             .map(|(a, colormap)| match a {
                 Some(mut a) => TextureKind::Fbm {
@@ -486,9 +573,13 @@ impl<'s> Grammar<'s> {
                 None => TextureKind::Invalid,
             });
         choice((
-            just(T::KwChecker).ignore_then(self.surface()).map(TextureKind::Checker),
+            just(T::KwChecker)
+                .ignore_then(self.surface())
+                .map(TextureKind::Checker),
             blotch,
-            numbers("bump", "a bump scale", 1, |a| TextureKind::Bump { scale: a.expr() }),
+            numbers("bump", "a bump scale", 1, |a| TextureKind::Bump {
+                scale: a.expr(),
+            }),
             just(T::KwMarble)
                 .ignore_then(self.filename().or_not())
                 .map(|colormap| TextureKind::Marble { colormap }),
@@ -565,7 +656,10 @@ impl<'s> Grammar<'s> {
     pub(crate) fn textures(&self) -> P<'s, Vec<Texture>> {
         let c = self.c;
         let texture = just(T::KwTexture)
-            .ignore_then(self.texture_kind().map_with(move |kind, e| (kind, c.site(e.span().start))))
+            .ignore_then(
+                self.texture_kind()
+                    .map_with(move |kind, e| (kind, c.site(e.span().start))),
+            )
             .then(self.transforms())
             .map_with(move |((kind, keyword), transforms), e| Texture {
                 kind,
@@ -584,16 +678,22 @@ impl<'s> Grammar<'s> {
         .boxed()
     }
 
-    fn primitive(&self, signature: Signature, make: fn(&mut Args) -> Primitive) -> P<'s, ObjectKind> {
+    fn primitive(
+        &self,
+        signature: Signature,
+        make: fn(&mut Args) -> Primitive,
+    ) -> P<'s, ObjectKind> {
         keyword(signature.keyword)
             .ignore_then(self.optional_surface())
             .then(self.args())
-            .validate(move |(surface, args), e, emitter| match check(signature, args, e.span(), emitter) {
-                Some(mut args) => ObjectKind::Primitive {
-                    surface,
-                    primitive: make(&mut args),
-                },
-                None => ObjectKind::Invalid { surface },
+            .validate(move |(surface, args), e, emitter| {
+                match check(signature, args, e.span(), emitter) {
+                    Some(mut args) => ObjectKind::Primitive {
+                        surface,
+                        primitive: make(&mut args),
+                    },
+                    None => ObjectKind::Invalid { surface },
+                }
             })
             .boxed()
     }
@@ -609,9 +709,11 @@ impl<'s> Grammar<'s> {
 
     pub(crate) fn objects(&self, item: P<'s, Item>) -> Vec<(T, P<'s, ObjectKind>)> {
         let c = self.c;
-        let sphere = self.primitive(exactly("sphere", "a radius and a centre", 4), |a| Primitive::Sphere {
-            radius: a.expr(),
-            center: a.vector(),
+        let sphere = self.primitive(exactly("sphere", "a radius and a centre", 4), |a| {
+            Primitive::Sphere {
+                radius: a.expr(),
+                center: a.vector(),
+            }
         });
         let cube = self.primitive(exactly("box", "two opposite corners", 6), |a| {
             Primitive::Box(Box::new(BoxCorners {
@@ -643,7 +745,11 @@ impl<'s> Grammar<'s> {
             },
         );
         let cone = self.primitive(
-            exactly("cone", "a base radius, a base point, an apex radius and an apex point", 8),
+            exactly(
+                "cone",
+                "a base radius, a base point, an apex radius and an apex point",
+                8,
+            ),
             |a| {
                 Primitive::Cone(Box::new(ConeData {
                     base_radius: a.expr(),
@@ -654,7 +760,11 @@ impl<'s> Grammar<'s> {
             },
         );
         let torus = self.primitive(
-            exactly("torus", "a swept radius, a tube radius, a centre and an up direction", 8),
+            exactly(
+                "torus",
+                "a swept radius, a tube radius, a centre and an up direction",
+                8,
+            ),
             |a| {
                 Primitive::Torus(Box::new(TorusData {
                     swept_radius: a.expr(),
@@ -683,7 +793,11 @@ impl<'s> Grammar<'s> {
             },
         );
         let triangleuv = self.primitive(
-            exactly("triangleuv", "three vertices, each with a normal and u v", 24),
+            exactly(
+                "triangleuv",
+                "three vertices, each with a normal and u v",
+                24,
+            ),
             |a| Primitive::TriangleUv {
                 vertices: Box::new(std::array::from_fn(|_| UvVertex {
                     position: a.vector(),
@@ -739,7 +853,9 @@ impl<'s> Grammar<'s> {
             .map(|(surface, name)| ObjectKind::Reference { surface, name })
             .boxed();
         let body = item.repeated().collect::<Vec<_>>().then(
-            just(T::KwEnd).map_with(move |_, e| c.span(e.span())).or_not(),
+            just(T::KwEnd)
+                .map_with(move |_, e| c.span(e.span()))
+                .or_not(),
         );
         let aggregate = |keyword: T, kind: AggregateKind| {
             just(keyword)
@@ -786,13 +902,20 @@ impl<'s> Grammar<'s> {
             (T::KwList, aggregate(T::KwList, AggregateKind::List)),
             (T::KwGrid, grid),
             (T::KwUnion, aggregate(T::KwUnion, AggregateKind::Union)),
-            (T::KwIntersect, aggregate(T::KwIntersect, AggregateKind::Intersect)),
-            (T::KwDifference, aggregate(T::KwDifference, AggregateKind::Difference)),
+            (
+                T::KwIntersect,
+                aggregate(T::KwIntersect, AggregateKind::Intersect),
+            ),
+            (
+                T::KwDifference,
+                aggregate(T::KwDifference, AggregateKind::Difference),
+            ),
         ]
     }
 
     fn light(&self) -> P<'s, ItemKind> {
-        let at_least = |kw: &'static str, meaning: &'static str, n: usize| self.run(exactly(kw, meaning, n));
+        let at_least =
+            |kw: &'static str, meaning: &'static str, n: usize| self.run(exactly(kw, meaning, n));
         let kind = choice((
             just(T::KwAmbient).to(Some(LightKind::Ambient)),
             (at_least("point", "a position x y z", 3))
@@ -907,15 +1030,19 @@ impl<'s> Grammar<'s> {
                 span: c.span(at),
             })
         });
-        self.run(one_of_counts("atmosphere", "an optional index of refraction", &[0, 1]))
-            .then(effect.repeated().collect::<Vec<_>>())
-            .map(|(index, effects)| {
-                ItemKind::Atmosphere(Box::new(Atmosphere {
-                    index: index.and_then(|mut a| (a.remaining() == 1).then(|| a.expr())),
-                    effects: effects.into_iter().flatten().collect(),
-                }))
-            })
-            .boxed()
+        self.run(one_of_counts(
+            "atmosphere",
+            "an optional index of refraction",
+            &[0, 1],
+        ))
+        .then(effect.repeated().collect::<Vec<_>>())
+        .map(|(index, effects)| {
+            ItemKind::Atmosphere(Box::new(Atmosphere {
+                index: index.and_then(|mut a| (a.remaining() == 1).then(|| a.expr())),
+                effects: effects.into_iter().flatten().collect(),
+            }))
+        })
+        .boxed()
     }
 
     /// The settings: camera, image and animation options, `print`, `define`.
@@ -926,8 +1053,11 @@ impl<'s> Grammar<'s> {
                 .map(move |a| a.map_or(ItemKind::Invalid, |mut a| make(&mut a)))
                 .boxed()
         };
-        let vector = |kw: &'static str, meaning: &'static str, make: Make| numbers(exactly(kw, meaning, 3), make);
-        let scalar = |kw: &'static str, meaning: &'static str, make: Make| numbers(one(kw, meaning), make);
+        let vector = |kw: &'static str, meaning: &'static str, make: Make| {
+            numbers(exactly(kw, meaning, 3), make)
+        };
+        let scalar =
+            |kw: &'static str, meaning: &'static str, make: Make| numbers(one(kw, meaning), make);
         let eyep = self
             .run(exactly("eyep", "the eye position x y z", 3))
             .then(self.transforms())
@@ -939,9 +1069,13 @@ impl<'s> Grammar<'s> {
                 None => ItemKind::Invalid,
             })
             .boxed();
-        let screen = numbers(exactly("screen", "the image width and height in pixels", 2), |a| {
-            ItemKind::Screen { x: a.expr(), y: a.expr() }
-        });
+        let screen = numbers(
+            exactly("screen", "the image width and height in pixels", 2),
+            |a| ItemKind::Screen {
+                x: a.expr(),
+                y: a.expr(),
+            },
+        );
         let report = just(T::KwReport)
             .ignore_then(just(T::KwVerbose).or_not())
             .then(just(T::KwQuiet).or_not())
@@ -978,14 +1112,25 @@ impl<'s> Grammar<'s> {
             .ignore_then(self.new_name("a variable"))
             .then(self.run_tail(one("define", "a value")))
             .map(|(name, a)| match a {
-                Some(mut a) => ItemKind::Define { name, value: a.expr() },
+                Some(mut a) => ItemKind::Define {
+                    name,
+                    value: a.expr(),
+                },
                 None => ItemKind::Invalid,
             })
             .boxed();
         vec![
             (T::KwEyep, eyep),
-            (T::KwLookp, vector("lookp", "the point looked at, x y z", |a| ItemKind::Lookp(a.vector()))),
-            (T::KwUp, vector("up", "the up direction x y z", |a| ItemKind::Up(a.vector()))),
+            (
+                T::KwLookp,
+                vector("lookp", "the point looked at, x y z", |a| {
+                    ItemKind::Lookp(a.vector())
+                }),
+            ),
+            (
+                T::KwUp,
+                vector("up", "the up direction x y z", |a| ItemKind::Up(a.vector())),
+            ),
             (
                 T::KwFov,
                 numbers(
@@ -1000,42 +1145,66 @@ impl<'s> Grammar<'s> {
                     },
                 ),
             ),
-            (T::KwAperture, scalar("aperture", "the aperture radius", |a| ItemKind::Aperture(a.expr()))),
-            (T::KwFocaldist, scalar("focaldist", "the focal distance", |a| ItemKind::Focaldist(a.expr()))),
-            (T::KwEyesep, scalar("eyesep", "the eye separation", |a| ItemKind::Eyesep(a.expr()))),
+            (
+                T::KwAperture,
+                scalar("aperture", "the aperture radius", |a| {
+                    ItemKind::Aperture(a.expr())
+                }),
+            ),
+            (
+                T::KwFocaldist,
+                scalar("focaldist", "the focal distance", |a| {
+                    ItemKind::Focaldist(a.expr())
+                }),
+            ),
+            (
+                T::KwEyesep,
+                scalar("eyesep", "the eye separation", |a| {
+                    ItemKind::Eyesep(a.expr())
+                }),
+            ),
             (T::KwScreen, screen.clone()),
             (T::KwResolution, screen),
             (
                 T::KwWindow,
-                numbers(exactly("window", "min x, max x, min y and max y in pixels", 4), |a| {
-                    ItemKind::Window {
+                numbers(
+                    exactly("window", "min x, max x, min y and max y in pixels", 4),
+                    |a| ItemKind::Window {
                         min_x: a.expr(),
                         max_x: a.expr(),
                         min_y: a.expr(),
                         max_y: a.expr(),
-                    }
-                }),
+                    },
+                ),
             ),
             (
                 T::KwCrop,
-                numbers(exactly("crop", "left, right, bottom and top, from 0 to 1", 4), |a| {
-                    ItemKind::Crop {
+                numbers(
+                    exactly("crop", "left, right, bottom and top, from 0 to 1", 4),
+                    |a| ItemKind::Crop {
                         left: a.expr(),
                         right: a.expr(),
                         bottom: a.expr(),
                         top: a.expr(),
-                    }
-                }),
+                    },
+                ),
             ),
             (T::KwReport, report),
-            (T::KwMaxdepth, scalar("maxdepth", "the maximum ray depth", |a| ItemKind::Maxdepth(a.expr()))),
+            (
+                T::KwMaxdepth,
+                scalar("maxdepth", "the maximum ray depth", |a| {
+                    ItemKind::Maxdepth(a.expr())
+                }),
+            ),
             (T::KwSample, sample),
             (T::KwFilter, filter),
             (
                 T::KwContrast,
-                vector("contrast", "the red, green and blue contrast thresholds", |a| {
-                    ItemKind::Contrast(a.vector())
-                }),
+                vector(
+                    "contrast",
+                    "the red, green and blue contrast thresholds",
+                    |a| ItemKind::Contrast(a.vector()),
+                ),
             ),
             (
                 T::KwCutoff,
@@ -1047,14 +1216,49 @@ impl<'s> Grammar<'s> {
                     })
                 }),
             ),
-            (T::KwBackground, vector("background", COLOR, |a| ItemKind::Background(a.vector()))),
-            (T::KwShadowtransp, just(T::KwShadowtransp).to(ItemKind::Shadowtransp).boxed()),
-            (T::KwOutfile, just(T::KwOutfile).ignore_then(self.filename()).map(ItemKind::Outfile).boxed()),
-            (T::KwFrames, scalar("frames", "the number of frames", |a| ItemKind::Frames(a.expr()))),
-            (T::KwStarttime, scalar("starttime", "the start time", |a| ItemKind::Starttime(a.expr()))),
-            (T::KwShutter, scalar("shutter", "the shutter open time", |a| ItemKind::Shutter(a.expr()))),
-            (T::KwFramelength, scalar("framelength", "the length of a frame", |a| ItemKind::Framelength(a.expr()))),
-            (T::KwPrint, scalar("print", "a value", |a| ItemKind::Print(a.expr()))),
+            (
+                T::KwBackground,
+                vector("background", COLOR, |a| ItemKind::Background(a.vector())),
+            ),
+            (
+                T::KwShadowtransp,
+                just(T::KwShadowtransp).to(ItemKind::Shadowtransp).boxed(),
+            ),
+            (
+                T::KwOutfile,
+                just(T::KwOutfile)
+                    .ignore_then(self.filename())
+                    .map(ItemKind::Outfile)
+                    .boxed(),
+            ),
+            (
+                T::KwFrames,
+                scalar("frames", "the number of frames", |a| {
+                    ItemKind::Frames(a.expr())
+                }),
+            ),
+            (
+                T::KwStarttime,
+                scalar("starttime", "the start time", |a| {
+                    ItemKind::Starttime(a.expr())
+                }),
+            ),
+            (
+                T::KwShutter,
+                scalar("shutter", "the shutter open time", |a| {
+                    ItemKind::Shutter(a.expr())
+                }),
+            ),
+            (
+                T::KwFramelength,
+                scalar("framelength", "the length of a frame", |a| {
+                    ItemKind::Framelength(a.expr())
+                }),
+            ),
+            (
+                T::KwPrint,
+                scalar("print", "a value", |a| ItemKind::Print(a.expr())),
+            ),
             (T::KwDefine, define),
             (T::KwLight, self.light()),
             (T::KwAtmosphere, self.atmosphere()),
@@ -1075,7 +1279,13 @@ impl<'s> Grammar<'s> {
                     .map(|(name, surface)| ItemKind::SurfaceDef(SurfaceDef { name, surface }))
                     .boxed(),
             ),
-            (T::KwApplysurf, just(T::KwApplysurf).ignore_then(self.surface()).map(ItemKind::ApplySurf).boxed()),
+            (
+                T::KwApplysurf,
+                just(T::KwApplysurf)
+                    .ignore_then(self.surface())
+                    .map(ItemKind::ApplySurf)
+                    .boxed(),
+            ),
             (
                 T::KwName,
                 just(T::KwName)

@@ -60,7 +60,11 @@ fn not_an_item<'s>(c: &TokenContext<'s>, at: usize, nested: bool) -> Rich<'s, T>
     Rich::custom(span, message)
 }
 
-fn instance<'s>(c: &'s TokenContext<'s>, table: &Table<'s>, inp: &mut Input<'s, '_>) -> Result<Instance, Rich<'s, T>> {
+fn instance<'s>(
+    c: &'s TokenContext<'s>,
+    table: &Table<'s>,
+    inp: &mut Input<'s, '_>,
+) -> Result<Instance, Rich<'s, T>> {
     let start = here(inp);
     let object = match inp.peek().and_then(|kind| table.get(kind)) {
         Some(Entry::Object(parser)) => inp.parse(parser)?,
@@ -151,10 +155,13 @@ pub(crate) fn file<'s>(c: &'s TokenContext<'s>) -> P<'s, Vec<Item>> {
     // time.
     let late_table: Rc<OnceCell<Rc<Table<'s>>>> = Rc::default();
     let with_table = move |late: &Rc<OnceCell<Rc<Table<'s>>>>, inp: &mut Input<'s, '_>| {
-        late.get().cloned().ok_or_else(|| not_an_item(c, here(inp), true))
+        late.get()
+            .cloned()
+            .ok_or_else(|| not_an_item(c, here(inp), true))
     };
 
-    let mut nested_item: Recursive<Indirect<'s, 's, Tokens<'s>, Item, Extra<'s>>> = Recursive::declare();
+    let mut nested_item: Recursive<Indirect<'s, 's, Tokens<'s>, Item, Extra<'s>>> =
+        Recursive::declare();
     let skip_nested = {
         let late = late_table.clone();
         custom(move |inp: &mut Input<'s, '_>| {
@@ -162,7 +169,10 @@ pub(crate) fn file<'s>(c: &'s TokenContext<'s>) -> P<'s, Vec<Item>> {
             inp.parse(skip_broken(c, table, true))
         })
     };
-    let nested_recovering = nested_item.clone().recover_with(via_parser(skip_nested)).boxed();
+    let nested_recovering = nested_item
+        .clone()
+        .recover_with(via_parser(skip_nested))
+        .boxed();
     let instance_parser = {
         let late = late_table.clone();
         custom(move |inp: &mut Input<'s, '_>| {
@@ -192,7 +202,9 @@ pub(crate) fn file<'s>(c: &'s TokenContext<'s>) -> P<'s, Vec<Item>> {
 
     {
         let table = table.clone();
-        nested_item.define(custom(move |inp: &mut Input<'s, '_>| item(c, &table, inp, true)));
+        nested_item.define(custom(move |inp: &mut Input<'s, '_>| {
+            item(c, &table, inp, true)
+        }));
     }
     let top = {
         let table = table.clone();

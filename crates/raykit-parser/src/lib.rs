@@ -36,7 +36,10 @@ pub fn parse(pre: &Preprocessed, db: &SourceDb, root: FileId) -> Parse {
     };
     let kinds: Vec<TokenKind> = pre.tokens.iter().map(|t| t.kind).collect();
     let (items, errors) = items::file(&context).parse(&kinds).into_output_errors();
-    let mut diagnostics: Vec<Diagnostic> = errors.iter().map(|e| errors::to_diagnostic(&context, e)).collect();
+    let mut diagnostics: Vec<Diagnostic> = errors
+        .iter()
+        .map(|e| errors::to_diagnostic(&context, e))
+        .collect();
     diagnostics.sort_by_key(|d| (d.span.file, d.span.start));
     Parse {
         file: ast::File {

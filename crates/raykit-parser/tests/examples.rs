@@ -43,13 +43,27 @@ fn every_example_parses_cleanly() {
         }
         let mut db = SourceDb::new();
         let bytes = DiskLoader.load(&path).unwrap();
-        let root = db.add(SourceFile::from_bytes(name.clone(), Some(path.clone()), bytes));
+        let root = db.add(SourceFile::from_bytes(
+            name.clone(),
+            Some(path.clone()),
+            bytes,
+        ));
         let pre = preprocess(&mut db, root, &Options::default(), &DiskLoader);
         let parsed = parse(&pre, &db, root);
-        let messages: Vec<_> = parsed.diagnostics.iter().map(|d| (d.message.clone(), db.text(d.span).to_owned())).collect();
+        let messages: Vec<_> = parsed
+            .diagnostics
+            .iter()
+            .map(|d| (d.message.clone(), db.text(d.span).to_owned()))
+            .collect();
         assert!(messages.is_empty(), "{name}: {messages:#?}");
-        assert!(count_instances(&parsed.file.items) > 0 || name.ends_with(".def.ray"), "{name} has objects");
+        assert!(
+            count_instances(&parsed.file.items) > 0 || name.ends_with(".def.ray"),
+            "{name} has objects"
+        );
         checked += 1;
     }
-    assert_eq!(checked, 14, "the 14 scene files (the 15th example file is planet.map)");
+    assert_eq!(
+        checked, 14,
+        "the 14 scene files (the 15th example file is planet.map)"
+    );
 }

@@ -14,17 +14,75 @@ fn check_spans(bytes: Vec<u8>) -> Result<(), TestCaseError> {
     for diagnostic in pre.diagnostics.iter().chain(&parsed.diagnostics) {
         let file = db.get(diagnostic.span.file);
         prop_assert!(diagnostic.span.start <= diagnostic.span.end);
-        prop_assert!(diagnostic.span.end as usize <= file.text.len(), "{diagnostic:?}");
+        prop_assert!(
+            diagnostic.span.end as usize <= file.text.len(),
+            "{diagnostic:?}"
+        );
     }
     Ok(())
 }
 
 const WORDS: &[&str] = &[
-    "sphere", "box", "list", "grid", "end", "union", "difference", "surface", "applysurf", "cursurf", "name",
-    "object", "light", "point", "spot", "ambient", "diffuse", "texture", "checker", "image", "map", "planar",
-    "translate", "rotate", "transform", "eyep", "fov", "screen", "define", "print", "atmosphere", "fog", "1",
-    "-", "+", "2.5", ".5", "1e3", "(", ")", ",", "*", "/", "^", "%", "x", "a-b", "red", "sin", "linear", "/*",
-    "*/", "\n", "#define X(a) a a", "#if 1", "#endif", "X(1)", "a/b", "@", "\u{e9}",
+    "sphere",
+    "box",
+    "list",
+    "grid",
+    "end",
+    "union",
+    "difference",
+    "surface",
+    "applysurf",
+    "cursurf",
+    "name",
+    "object",
+    "light",
+    "point",
+    "spot",
+    "ambient",
+    "diffuse",
+    "texture",
+    "checker",
+    "image",
+    "map",
+    "planar",
+    "translate",
+    "rotate",
+    "transform",
+    "eyep",
+    "fov",
+    "screen",
+    "define",
+    "print",
+    "atmosphere",
+    "fog",
+    "1",
+    "-",
+    "+",
+    "2.5",
+    ".5",
+    "1e3",
+    "(",
+    ")",
+    ",",
+    "*",
+    "/",
+    "^",
+    "%",
+    "x",
+    "a-b",
+    "red",
+    "sin",
+    "linear",
+    "/*",
+    "*/",
+    "\n",
+    "#define X(a) a a",
+    "#if 1",
+    "#endif",
+    "X(1)",
+    "a/b",
+    "@",
+    "\u{e9}",
 ];
 
 proptest! {

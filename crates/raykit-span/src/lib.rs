@@ -91,7 +91,11 @@ pub struct SourceFile {
 }
 
 impl SourceFile {
-    pub fn from_text(name: impl Into<String>, path: Option<PathBuf>, text: impl Into<Arc<str>>) -> Self {
+    pub fn from_text(
+        name: impl Into<String>,
+        path: Option<PathBuf>,
+        text: impl Into<Arc<str>>,
+    ) -> Self {
         SourceFile {
             name: name.into(),
             path,
@@ -324,7 +328,13 @@ mod tests {
     fn invalid_utf8_keeps_offsets() {
         let file = SourceFile::from_bytes("t", None, b"/* caf\xe9 */ sphere".to_vec());
         assert_eq!(&*file.text, "/* caf? */ sphere");
-        assert_eq!(file.invalid_bytes, vec![InvalidByte { offset: 6, byte: 0xe9 }]);
+        assert_eq!(
+            file.invalid_bytes,
+            vec![InvalidByte {
+                offset: 6,
+                byte: 0xe9
+            }]
+        );
         assert_eq!(file.original_bytes(), b"/* caf\xe9 */ sphere");
     }
 
@@ -333,9 +343,18 @@ mod tests {
         let text = "a\r\nb\rc\nd";
         let index = LineIndex::new(text);
         assert_eq!(index.line_count(), 4);
-        assert_eq!(index.line_col(text, 3, Encoding::Utf8), LineCol { line: 1, col: 0 });
-        assert_eq!(index.line_col(text, 5, Encoding::Utf8), LineCol { line: 2, col: 0 });
-        assert_eq!(index.line_col(text, 7, Encoding::Utf8), LineCol { line: 3, col: 0 });
+        assert_eq!(
+            index.line_col(text, 3, Encoding::Utf8),
+            LineCol { line: 1, col: 0 }
+        );
+        assert_eq!(
+            index.line_col(text, 5, Encoding::Utf8),
+            LineCol { line: 2, col: 0 }
+        );
+        assert_eq!(
+            index.line_col(text, 7, Encoding::Utf8),
+            LineCol { line: 3, col: 0 }
+        );
     }
 
     #[test]
@@ -354,8 +373,17 @@ mod tests {
     fn offsets_clamp() {
         let text = "ab\ncd";
         let index = LineIndex::new(text);
-        assert_eq!(index.offset(text, LineCol { line: 0, col: 99 }, Encoding::Utf8), 2);
-        assert_eq!(index.offset(text, LineCol { line: 9, col: 0 }, Encoding::Utf8), 5);
-        assert_eq!(index.line_col(text, 99, Encoding::Utf8), LineCol { line: 1, col: 2 });
+        assert_eq!(
+            index.offset(text, LineCol { line: 0, col: 99 }, Encoding::Utf8),
+            2
+        );
+        assert_eq!(
+            index.offset(text, LineCol { line: 9, col: 0 }, Encoding::Utf8),
+            5
+        );
+        assert_eq!(
+            index.line_col(text, 99, Encoding::Utf8),
+            LineCol { line: 1, col: 2 }
+        );
     }
 }

@@ -15,12 +15,20 @@ impl Parsed {
     }
 
     pub fn messages(&self) -> Vec<String> {
-        self.parse.diagnostics.iter().map(|d| d.message.clone()).collect()
+        self.parse
+            .diagnostics
+            .iter()
+            .map(|d| d.message.clone())
+            .collect()
     }
 
     /// The text each diagnostic points at.
     pub fn error_texts(&self) -> Vec<&str> {
-        self.parse.diagnostics.iter().map(|d| self.db.text(d.span)).collect()
+        self.parse
+            .diagnostics
+            .iter()
+            .map(|d| self.db.text(d.span))
+            .collect()
     }
 }
 
@@ -28,7 +36,11 @@ pub fn parse_text(text: &str) -> Parsed {
     let mut db = SourceDb::new();
     let root = db.add(SourceFile::from_text("test.ray", None, text));
     let pre = preprocess(&mut db, root, &Options::default(), &DiskLoader);
-    assert!(pre.diagnostics.is_empty(), "preprocessor: {:?}", pre.diagnostics);
+    assert!(
+        pre.diagnostics.is_empty(),
+        "preprocessor: {:?}",
+        pre.diagnostics
+    );
     let parse = parse(&pre, &db, root);
     Parsed { parse, db }
 }
@@ -37,7 +49,12 @@ pub fn parse_text(text: &str) -> Parsed {
 pub fn only_item(text: &str) -> ast::ItemKind {
     let parsed = parse_text(text);
     assert_eq!(parsed.messages(), Vec::<String>::new(), "in {text:?}");
-    assert_eq!(parsed.items().len(), 1, "in {text:?}: {:#?}", parsed.items());
+    assert_eq!(
+        parsed.items().len(),
+        1,
+        "in {text:?}: {:#?}",
+        parsed.items()
+    );
     parsed.items()[0].kind.clone()
 }
 
