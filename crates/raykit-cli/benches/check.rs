@@ -17,7 +17,10 @@ struct Measurement {
 
 /// Runs the binary once and reads its peak resident set from `wait4`, which
 /// reports that child alone.
-#[expect(clippy::zombie_processes, reason = "the child is reaped by wait4, which also measures it")]
+#[expect(
+    clippy::zombie_processes,
+    reason = "the child is reaped by wait4, which also measures it"
+)]
 fn run_once(binary: &Path, scene: &Path) -> Measurement {
     let start = Instant::now();
     let child = Command::new(binary)

@@ -7,6 +7,11 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
+// A scene is many small syntax-tree and scene nodes; mimalloc allocates
+// and frees them markedly faster than the system allocator.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(name = "raykit", version, about = "Tools for Rayshade 4.0 scene files")]
 struct Cli {

@@ -254,7 +254,13 @@ impl Preprocessor<'_> {
         let mut args = Vec::new();
         let mut arg_start = 1;
         let mut depth = 0usize;
-        while let Item::Token(tok) = self.next_item() {
+        while let Item::Token(mut tok) = self.next_item() {
+            // Painted now, while the context it came from is still live: by
+            // the time the arguments are expanded, that context may be gone.
+            if is_name_like(tok.kind) && !tok.painted {
+                let slot = self.macros.slot(self.db.text(tok.span));
+                tok.painted = slot.is_some_and(|slot| self.macros.slots[slot as usize].active > 0);
+            }
             match tok.kind {
                 TokenKind::LParen => depth += 1,
                 TokenKind::RParen if depth == 0 => {

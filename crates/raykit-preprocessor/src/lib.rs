@@ -7,7 +7,20 @@
 //!
 //! Tokens in scene text are the rayshade lexer's ([`raykit_lexer::lex`]);
 //! directive lines are read with C's rules (identifiers, integer literals,
-//! `==`, `"file"`, ...), since that is the language cpp speaks there.
+//! `==`, `"file"`, ...), since that is the language cpp speaks there. A
+//! macro is therefore used only where a whole rayshade name (or keyword)
+//! spells it: `R` in `R-1` is not replaced, since rayshade reads `R-1` as
+//! one name. Stray characters are reported here and left out of the output.
+//!
+//! Diagnostic codes. Errors: `unterminated-comment`, `invalid-character`,
+//! `stray-hash`, `unknown-directive`, `bad-directive`, `bad-define`,
+//! `unsupported-macro` (`#`, `##`), `macro-arguments`,
+//! `unterminated-macro-call`, `bad-condition`, `division-by-zero`,
+//! `unmatched-conditional`, `else-after-else`, `unterminated-conditional`,
+//! `error-directive`, `include-syntax`, `include-not-found`,
+//! `include-unreadable`, `include-cycle`, `include-depth`, `file-too-large`,
+//! `expansion-depth`, `expansion-limit`. Warnings: `invalid-utf8`,
+//! `macro-redefined`, `extra-tokens`, `warning-directive`.
 
 mod condition;
 mod directive;

@@ -75,6 +75,42 @@ fn self_referential_macros_terminate() {
 }
 
 #[test]
+fn tricky_cases_match_gcc() {
+    // Each checked against `cpp -P`.
+    let cases = [
+        ("#define f(a) a*g\n#define g(a) f(a)\nf(2)(9)", "2 * 9 * g"),
+        (
+            "#define obj(x) x\n#define F obj\nF(F)(1) F (2)",
+            "obj ( 1 ) 2",
+        ),
+        (
+            "#define ID(x) x\nID(ID)(3) ID(ID(ID))(4)",
+            "ID ( 3 ) ID ( 4 )",
+        ),
+        ("#define A B C\n#define B(x) x\n#define C (5)\nA", "B ( 5 )"),
+        (
+            "#define L(x) x R\n#define R(y) y L\nL(1)(2)(3)(4)",
+            "1 2 3 4 L",
+        ),
+        (
+            "#define AA BB\n#define BB AA\n#define f(x) x\nf(AA) f(BB)",
+            "AA BB",
+        ),
+        (
+            "#define f(x,y) y x\nf(,) f((a,b),c) f( 1 , 2 )",
+            "c ( a , b ) 2 1",
+        ),
+        ("#define q(x) x\nq(q)(q)(1)", "q ( q ) ( 1 )"),
+        // A name read into a call's arguments inside its own expansion
+        // stays painted even after that expansion ends.
+        ("#define n(x) x\n#define m n(m\nm))", "m )"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(clean(text), expected, "{text}");
+    }
+}
+
+#[test]
 fn keywords_can_be_macro_names() {
     let run = run("#define sphere cone\nsphere 1");
     run.assert_clean();
