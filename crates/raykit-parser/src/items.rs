@@ -80,8 +80,17 @@ fn instance<'s>(
             ),
         ));
     }
-    let transforms = inp.parse(&table.transforms)?;
-    let textures = inp.parse(&table.textures)?;
+    // Most objects have neither: a peek is cheaper than the parsers' calls.
+    let transforms = match inp.peek() {
+        Some(T::KwTranslate | T::KwScale | T::KwRotate | T::KwTransform) => {
+            inp.parse(&table.transforms)?
+        }
+        _ => Vec::new(),
+    };
+    let textures = match inp.peek() {
+        Some(T::KwTexture) => inp.parse(&table.textures)?,
+        _ => Vec::new(),
+    };
     Ok(Instance {
         object: Object {
             kind: object,
