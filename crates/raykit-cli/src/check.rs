@@ -1,12 +1,29 @@
 //! `raykit check`: analyse each file, print every diagnostic, sum up.
 
 use std::io::{IsTerminal, Read, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::Args;
 use raykit_analysis::{analyze, analyze_path, AnalysisOptions, DiskLoader};
 use raykit_diagnostics::{Renderer, Severity};
 
-use crate::{CheckArgs, PreprocessArgs};
+use crate::PreprocessArgs;
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// Scene files; `-` for standard input.
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    #[command(flatten)]
+    pub preprocess: PreprocessArgs,
+    /// Evaluate animated values at this frame.
+    #[arg(long, default_value_t = 0)]
+    pub frame: u32,
+    /// Colour the reports: auto (when writing to a terminal), always or never.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "always", "never"])]
+    pub color: String,
+}
 
 /// Exit codes: 0 no errors, 1 errors found, 2 a file could not be read or
 /// the arguments were wrong.

@@ -1,6 +1,9 @@
 //! `raykit`: one binary, a thin layer over the library crates.
 
 mod check;
+mod fmt;
+mod render;
+mod rule;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,7 +25,13 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Report every problem in scene files (`-` reads standard input).
-    Check(CheckArgs),
+    Check(check::CheckArgs),
+    /// Format scene files in the canonical style.
+    Fmt(fmt::FmtArgs),
+    /// Render a scene to an image.
+    Render(render::RenderArgs),
+    /// Explain a lint rule, or list them all.
+    Rule(rule::RuleArgs),
 }
 
 /// What the preprocessor is told, as cpp would be.
@@ -34,21 +43,6 @@ pub struct PreprocessArgs {
     /// Search DIR for #include files.
     #[arg(short = 'I', value_name = "DIR")]
     pub include_dirs: Vec<PathBuf>,
-}
-
-#[derive(Args)]
-pub struct CheckArgs {
-    /// Scene files; `-` for standard input.
-    #[arg(required = true)]
-    pub paths: Vec<PathBuf>,
-    #[command(flatten)]
-    pub preprocess: PreprocessArgs,
-    /// Evaluate animated values at this frame.
-    #[arg(long, default_value_t = 0)]
-    pub frame: u32,
-    /// Colour the reports: auto (when writing to a terminal), always or never.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "always", "never"])]
-    pub color: String,
 }
 
 fn main() -> ExitCode {
@@ -66,5 +60,8 @@ fn main() -> ExitCode {
     };
     match cli.command {
         Command::Check(args) => check::run(&args),
+        Command::Fmt(args) => fmt::run(&args),
+        Command::Render(args) => render::run(&args),
+        Command::Rule(args) => rule::run(&args),
     }
 }
