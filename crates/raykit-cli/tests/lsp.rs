@@ -1,0 +1,248 @@
+//! The language server as an editor sees it: real JSON-RPC over the
+//! spawned binary's standard input and output.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+
+const PATIENCE: Duration = Duration::from_secs(20);
+
+struct Server {
+    child: Child,
+    stdin: ChildStdin,
+    messages: Receiver<Value>,
+    next_id: i64,
+    /// Notifications read while waiting for something else.
+    pending: Vec<Value>,
+}
+
+fn read_message(reader: &mut impl BufRead) -> Option<Value> {
+    let mut length = None;
+    loop {
+        let mut line = String::new();
+        if reader.read_line(&mut line).ok()? == 0 {
+            return None;
+        }
+        let line = line.trim_end();
+        if line.is_empty() {
+            break;
+        }
+        if let Some(value) = line.strip_prefix("Content-Length: ") {
+            length = value.parse().ok();
+        }
+    }
+    let mut body = vec![0; length?];
+    reader.read_exact(&mut body).ok()?;
+    serde_json::from_slice(&body).ok()
+}
+
+impl Server {
+    fn start() -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_raykit"))
+            .arg("lsp")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("raykit lsp starts");
+        let stdin = child.stdin.take().unwrap();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let (sender, messages) = channel();
+        std::thread::spawn(move || {
+            while let Some(message) = read_message(&mut stdout) {
+                if sender.send(message).is_err() {
+                    break;
+                }
+            }
+        });
+        Server {
+            child,
+            stdin,
+            messages,
+            next_id: 1,
+            pending: Vec::new(),
+        }
+    }
+
+    fn send(&mut self, message: Value) {
+        let body = message.to_string();
+        write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
+        self.stdin.flush().unwrap();
+    }
+
+    fn next(&mut self, deadline: Instant) -> Value {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match self.messages.recv_timeout(left) {
+            Ok(message) => message,
+            Err(RecvTimeoutError::Timeout) => panic!("no message from the server in time"),
+            Err(RecvTimeoutError::Disconnected) => panic!("the server closed its output"),
+        }
+    }
+
+    fn request(&mut self, method: &str, params: Value) -> Value {
+        let id = self.next_id;
+        self.next_id += 1;
+        self.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
+        let deadline = Instant::now() + PATIENCE;
+        loop {
+            let message = self.next(deadline);
+            if message["id"] == json!(id) && message.get("method").is_none() {
+                return message;
+            }
+            self.pending.push(message);
+        }
+    }
+
+    fn notify(&mut self, method: &str, params: Value) {
+        self.send(json!({"jsonrpc": "2.0", "method": method, "params": params}));
+    }
+
+    /// The next `publishDiagnostics` for `uri` whose version is `version`.
+    fn diagnostics(&mut self, uri: &str, version: i64) -> Vec<Value> {
+        let wanted = |message: &Value| {
+            message["method"] == "textDocument/publishDiagnostics"
+                && message["params"]["uri"] == uri
+                && message["params"]["version"] == json!(version)
+        };
+        if let Some(i) = self.pending.iter().position(wanted) {
+            let message = self.pending.remove(i);
+            return message["params"]["diagnostics"].as_array().unwrap().clone();
+        }
+        let deadline = Instant::now() + PATIENCE;
+        loop {
+            let message = self.next(deadline);
+            if wanted(&message) {
+                return message["params"]["diagnostics"].as_array().unwrap().clone();
+            }
+            self.pending.push(message);
+        }
+    }
+
+    fn initialize(&mut self, encodings: &[&str]) -> Value {
+        let response = self.request(
+            "initialize",
+            json!({"processId": null, "rootUri": null, "capabilities": {"general": {"positionEncodings": encodings}}}),
+        );
+        self.notify("initialized", json!({}));
+        response
+    }
+
+    fn open(&mut self, uri: &str, text: &str) {
+        self.notify(
+            "textDocument/didOpen",
+            json!({"textDocument": {"uri": uri, "languageId": "rayshade", "version": 1, "text": text}}),
+        );
+    }
+
+    fn stop(mut self) {
+        let response = self.request("shutdown", json!(null));
+        assert!(response.get("error").is_none(), "{response}");
+        self.notify("exit", json!(null));
+        // The client keeps standard input open: the server must exit anyway.
+        let deadline = Instant::now() + PATIENCE;
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                assert!(status.success(), "{status}");
+                return;
+            }
+            assert!(Instant::now() < deadline, "the server did not exit after `exit`");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+fn position(line: u32, character: u32) -> Value {
+    json!({"line": line, "character": character})
+}
+
+const URI: &str = "file:///tmp/raykit-lsp-test/scene.ray";
+
+#[test]
+fn diagnostics_follow_edits_and_the_server_exits() {
+    let mut server = Server::start();
+    let init = server.initialize(&["utf-16"]);
+    assert_eq!(init["result"]["capabilities"]["positionEncoding"], "utf-16");
+    server.open(URI, "eyep 0 -8 0\nsphere 1 2 3\n");
+    let diagnostics = server.diagnostics(URI, 1);
+    assert_eq!(diagnostics.len(), 1, "{diagnostics:?}");
+    assert_eq!(diagnostics[0]["code"], "syntax");
+    assert_eq!(diagnostics[0]["range"]["start"], position(1, 0));
+    assert_eq!(diagnostics[0]["range"]["end"], position(1, 12));
+    assert!(diagnostics[0]["message"].as_str().unwrap().contains("4 numbers, found 3"));
+
+    // Insert the missing number: an incremental edit.
+    server.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 2},
+               "contentChanges": [{"range": {"start": position(1, 12), "end": position(1, 12)}, "text": " 4"}]}),
+    );
+    assert_eq!(server.diagnostics(URI, 2), Vec::<Value>::new());
+    server.stop();
+}
+
+#[test]
+fn positions_count_utf16_or_utf8_as_negotiated() {
+    // "é" is 2 bytes in UTF-8 and 1 unit in UTF-16.
+    let text = "/* é */ sphere 1 2 3\n";
+    for (encoding, column) in [("utf-16", 8), ("utf-8", 9)] {
+        let mut server = Server::start();
+        let init = server.initialize(&[encoding]);
+        assert_eq!(init["result"]["capabilities"]["positionEncoding"], encoding);
+        server.open(URI, text);
+        let diagnostics = server.diagnostics(URI, 1);
+        assert_eq!(diagnostics[0]["range"]["start"], position(0, column), "{encoding}");
+        server.stop();
+    }
+}
+
+#[test]
+fn hover_definition_references_symbols_and_tokens() {
+    let text = "fov 45\nscreen 640 480\nsurface red diffuse 1 0 0\nsphere red 1 0 0 0\nsphere red 2 0 0 0\n";
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, text);
+    server.diagnostics(URI, 1);
+    let document = json!({"uri": URI});
+
+    let hover = server.request("textDocument/hover", json!({"textDocument": document, "position": position(0, 1)}));
+    let contents = hover["result"]["contents"]["value"].as_str().unwrap().to_owned();
+    assert!(contents.contains("34.52°") && contents.contains("33.75°"), "{contents}");
+
+    let definition = server.request(
+        "textDocument/definition",
+        json!({"textDocument": document, "position": position(3, 8)}),
+    );
+    assert_eq!(definition["result"]["uri"], URI);
+    assert_eq!(definition["result"]["range"]["start"], position(2, 8));
+
+    let references = server.request(
+        "textDocument/references",
+        json!({"textDocument": document, "position": position(2, 9), "context": {"includeDeclaration": true}}),
+    );
+    assert_eq!(references["result"].as_array().unwrap().len(), 3);
+
+    let highlights = server.request(
+        "textDocument/documentHighlight",
+        json!({"textDocument": document, "position": position(4, 8)}),
+    );
+    assert_eq!(highlights["result"].as_array().unwrap().len(), 3);
+
+    let symbols = server.request("textDocument/documentSymbol", json!({"textDocument": document}));
+    let names: Vec<&str> = symbols["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, vec!["fov", "red"]);
+
+    let tokens = server.request("textDocument/semanticTokens/full", json!({"textDocument": document}));
+    let data = tokens["result"]["data"].as_array().unwrap();
+    assert_eq!(data.len() % 5, 0);
+    // The first token is `fov` at 0:0, three long, a keyword (type 0).
+    assert_eq!(data[..5], [json!(0), json!(0), json!(3), json!(0), json!(0)]);
+    server.stop();
+}

@@ -1,0 +1,146 @@
+//! Hovers: what a name refers to, and the values the camera derives.
+
+use raykit_analysis::Analysis;
+use raykit_lexer::{lex, TokenKind};
+use raykit_scene::names::NameAt;
+use raykit_span::{FileId, Span};
+
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Hover {
+    /// What the hover is about.
+    pub span: Span,
+    pub markdown: String,
+}
+
+/// The hover for the token at `offset` in `file`.
+pub fn hover(analysis: &Analysis, file: FileId, offset: u32) -> Option<Hover> {
+    if let Some(found) = analysis.scene.names.at(file, offset) {
+        return Some(name_hover(analysis, found));
+    }
+    let source = analysis.db.get(file);
+    let lines = source.lines();
+    let line = lines
+        .line_col(&source.text, offset, raykit_span::Encoding::Utf8)
+        .line;
+    let start = lines.line_start(line)?;
+    let end = lines
+        .line_start(line + 1)
+        .unwrap_or(source.text.len() as u32);
+    let token = lex(&source.text[start as usize..end as usize], start)
+        .find(|token| token.start <= offset && offset < token.end())?;
+    let span = Span::new(file, token.start, token.end());
+    let markdown = match token.kind {
+        TokenKind::KwFov => fov_hover(analysis),
+        TokenKind::KwEyep | TokenKind::KwLookp => distance_hover(analysis),
+        _ => return None,
+    };
+    Some(Hover { span, markdown })
+}
+
+fn name_hover(analysis: &Analysis, found: NameAt<'_>) -> Hover {
+    let names = &analysis.scene.names;
+    let (span, definition) = match found {
+        NameAt::Definition(_, definition) => (definition.span, Some(definition)),
+        NameAt::Reference(reference) => (
+            reference.span,
+            reference.definition.map(|id| names.definition(id)),
+        ),
+    };
+    let markdown = match definition {
+        Some(definition) => {
+            let item = analysis.db.text(definition.item);
+            let first_line = item.lines().next().unwrap_or_default();
+            let more = if item.lines().nth(1).is_some() {
+                " ..."
+            } else {
+                ""
+            };
+            format!(
+                "{} `{}`\n\n```rayshade\n{first_line}{more}\n```",
+                definition.target.kind().noun(),
+                definition.name
+            )
+        }
+        None => format!("`{}` is not defined", analysis.db.text(span)),
+    };
+    Hover { span, markdown }
+}
+
+fn fov_hover(analysis: &Analysis) -> String {
+    let scene = &analysis.scene.scene;
+    let view = scene.view();
+    let [x, y] = scene.render.screen.value;
+    let mut text = format!(
+        "**fov**: horizontal {:.2}°, vertical {:.2}° at {x}x{y} (aspect {:.3})",
+        view.hfov, view.vfov, view.aspect_ratio
+    );
+    if scene.camera.vfov.value.is_none() {
+        text.push_str(&format!(
+            "\n\nThe vertical field of view is derived: {:.2}° gives square pixels (the Guide); \
+             rayshade 4.0 computes {:.2}° (hfov·y/x)",
+            view.vfov_square_pixels, view.vfov_linear
+        ));
+    }
+    text
+}
+
+fn distance_hover(analysis: &Analysis) -> String {
+    let scene = &analysis.scene.scene;
+    let view = scene.view();
+    let focal = if scene.camera.focal_distance.value.is_some() {
+        "as set by `focaldist`"
+    } else {
+        "the eye-to-look distance, since `focaldist` is not set"
+    };
+    format!(
+        "eye-to-look distance {:.4}\n\nfocal distance {:.4}: {focal}",
+        view.eye_to_look, view.focal_distance
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tests::analyse;
+
+    #[test]
+    fn fov_shows_both_derived_vfovs() {
+        let text = "fov 45\nscreen 640 480\neyep 0 -8 0\n";
+        let analysis = analyse(text);
+        let hover = hover(&analysis, analysis.root, 1).unwrap();
+        assert_eq!(&text[hover.span.range()], "fov");
+        assert!(hover.markdown.contains("34.52°"), "{}", hover.markdown);
+        assert!(hover.markdown.contains("33.75°"), "{}", hover.markdown);
+        let eye = text.find("eyep").unwrap() as u32;
+        let hover = super::hover(&analysis, analysis.root, eye).unwrap();
+        assert!(
+            hover.markdown.contains("eye-to-look distance 8.0000"),
+            "{}",
+            hover.markdown
+        );
+    }
+
+    #[test]
+    fn names_show_their_definition() {
+        let text = "surface red diffuse 1 0 0\nsphere red 1 0 0 0\nsphere blue 1 0 0 0\n";
+        let analysis = analyse(text);
+        let at = text.find("red 1").unwrap() as u32;
+        let hover = hover(&analysis, analysis.root, at).unwrap();
+        assert!(
+            hover.markdown.starts_with("surface `red`"),
+            "{}",
+            hover.markdown
+        );
+        assert!(
+            hover.markdown.contains("surface red diffuse 1 0 0"),
+            "{}",
+            hover.markdown
+        );
+        assert!(super::hover(
+            &analysis,
+            analysis.root,
+            text.find("1 0 0 0").unwrap() as u32
+        )
+        .is_none());
+    }
+}

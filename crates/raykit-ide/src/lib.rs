@@ -1,0 +1,30 @@
+//! What an editor asks about a scene, answered from an [`Analysis`] in
+//! byte spans, free of any protocol: the language server only converts
+//! positions and shapes. Each module answers one kind of question.
+
+mod hover;
+mod navigation;
+mod semantic;
+mod symbols;
+
+pub use hover::{hover, Hover};
+pub use navigation::{definition, references};
+pub use semantic::{semantic_tokens, SemanticKind, SemanticToken};
+pub use symbols::{document_symbols, Symbol, SymbolKind};
+
+pub use raykit_analysis::Analysis;
+
+#[cfg(test)]
+mod tests {
+    use raykit_analysis::{analyze, AnalysisOptions, DiskLoader};
+
+    pub fn analyse(text: &str) -> super::Analysis {
+        analyze(
+            "test.ray",
+            None,
+            text.as_bytes().to_vec(),
+            &AnalysisOptions::default(),
+            &DiskLoader,
+        )
+    }
+}

@@ -1,0 +1,82 @@
+//! Byte spans to protocol positions and back, in the negotiated encoding,
+//! and raykit's values to their protocol shapes.
+
+use raykit_analysis::Analysis;
+use raykit_diagnostics::{Diagnostic, Severity};
+use raykit_span::{Encoding, FileId, LineCol, SourceFile, Span};
+use tower_lsp_server::ls_types as lsp;
+
+pub fn position(file: &SourceFile, offset: u32, encoding: Encoding) -> lsp::Position {
+    let at = file.lines().line_col(&file.text, offset, encoding);
+    lsp::Position::new(at.line, at.col)
+}
+
+pub fn offset(file: &SourceFile, position: lsp::Position, encoding: Encoding) -> u32 {
+    let at = LineCol {
+        line: position.line,
+        col: position.character,
+    };
+    file.lines().offset(&file.text, at, encoding)
+}
+
+pub fn range(file: &SourceFile, span: Span, encoding: Encoding) -> lsp::Range {
+    lsp::Range::new(
+        position(file, span.start, encoding),
+        position(file, span.end, encoding),
+    )
+}
+
+/// The URI of a file of the analysis: its path, or the document's own URI
+/// for the root (an unsaved buffer has no path of its own).
+pub fn uri_of(analysis: &Analysis, file: FileId, root_uri: &lsp::Uri) -> Option<lsp::Uri> {
+    if file == analysis.root {
+        return Some(root_uri.clone());
+    }
+    analysis
+        .db
+        .get(file)
+        .path
+        .as_ref()
+        .and_then(lsp::Uri::from_file_path)
+}
+
+pub fn diagnostic(
+    analysis: &Analysis,
+    diagnostic: &Diagnostic,
+    root_uri: &lsp::Uri,
+    encoding: Encoding,
+) -> lsp::Diagnostic {
+    let file = analysis.db.get(diagnostic.span.file);
+    let severity = match diagnostic.severity {
+        Severity::Error => lsp::DiagnosticSeverity::ERROR,
+        Severity::Warning => lsp::DiagnosticSeverity::WARNING,
+        Severity::Info => lsp::DiagnosticSeverity::INFORMATION,
+        Severity::Hint => lsp::DiagnosticSeverity::HINT,
+    };
+    let related: Vec<lsp::DiagnosticRelatedInformation> = diagnostic
+        .related
+        .iter()
+        .filter_map(|label| {
+            let uri = uri_of(analysis, label.span.file, root_uri)?;
+            let file = analysis.db.get(label.span.file);
+            Some(lsp::DiagnosticRelatedInformation {
+                location: lsp::Location::new(uri, range(file, label.span, encoding)),
+                message: label.message.clone(),
+            })
+        })
+        .collect();
+    let mut message = diagnostic.message.clone();
+    for note in &diagnostic.notes {
+        message.push_str("\n\nnote: ");
+        message.push_str(note);
+    }
+    lsp::Diagnostic {
+        range: range(file, diagnostic.span, encoding),
+        severity: Some(severity),
+        code: Some(lsp::NumberOrString::String(diagnostic.code.to_owned())),
+        source: Some("raykit".to_owned()),
+        message,
+        related_information: (!related.is_empty()).then_some(related),
+        ..lsp::Diagnostic::default()
+    }
+}

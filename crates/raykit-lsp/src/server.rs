@@ -1,0 +1,453 @@
+use std::collections::{BTreeMap, HashMap};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use raykit_analysis::{analyze, Analysis, AnalysisOptions, DiskLoader};
+use raykit_ide::{SemanticKind, Symbol, SymbolKind as IdeSymbolKind};
+use raykit_span::{Encoding, FileId, LineCol, LineIndex, Span};
+use tower_lsp_server::jsonrpc::Result;
+use tower_lsp_server::ls_types::*;
+use tower_lsp_server::{Client, LanguageServer};
+
+use crate::convert;
+
+struct Document {
+    text: String,
+    version: i32,
+    /// The newest finished analysis; requests are answered from it while
+    /// a newer one runs.
+    analysis: Option<Arc<Analysis>>,
+}
+
+struct State {
+    encoding: Encoding,
+    documents: HashMap<Uri, Document>,
+}
+
+pub struct Backend {
+    client: Client,
+    state: Mutex<State>,
+}
+
+/// An analysis and how positions are counted, for answering one request.
+struct Snapshot {
+    analysis: Arc<Analysis>,
+    encoding: Encoding,
+}
+
+impl Snapshot {
+    fn root_offset(&self, position: Position) -> u32 {
+        convert::offset(
+            self.analysis.db.get(self.analysis.root),
+            position,
+            self.encoding,
+        )
+    }
+
+    fn range(&self, span: Span) -> Range {
+        convert::range(self.analysis.db.get(span.file), span, self.encoding)
+    }
+
+    fn location(&self, span: Span, root_uri: &Uri) -> Option<Location> {
+        let uri = convert::uri_of(&self.analysis, span.file, root_uri)?;
+        Some(Location::new(uri, self.range(span)))
+    }
+}
+
+const SEMANTIC_TYPES: [SemanticTokenType; 9] = [
+    SemanticTokenType::KEYWORD,
+    SemanticTokenType::NUMBER,
+    SemanticTokenType::COMMENT,
+    SemanticTokenType::MACRO,
+    SemanticTokenType::TYPE,
+    SemanticTokenType::CLASS,
+    SemanticTokenType::VARIABLE,
+    SemanticTokenType::FUNCTION,
+    SemanticTokenType::STRING,
+];
+
+fn semantic_type(kind: SemanticKind) -> u32 {
+    SemanticKind::ALL
+        .iter()
+        .position(|k| *k == kind)
+        .unwrap_or(0) as u32
+}
+
+impl Backend {
+    pub fn new(client: Client) -> Self {
+        Backend {
+            client,
+            state: Mutex::new(State {
+                encoding: Encoding::Utf16,
+                documents: HashMap::new(),
+            }),
+        }
+    }
+
+    /// A poisoned lock means a handler panicked mid-update; the documents
+    /// are still whole strings, so go on with them.
+    fn state(&self) -> MutexGuard<'_, State> {
+        self.state
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    fn snapshot(&self, uri: &Uri) -> Option<Snapshot> {
+        let state = self.state();
+        let analysis = state.documents.get(uri)?.analysis.clone()?;
+        Some(Snapshot {
+            analysis,
+            encoding: state.encoding,
+        })
+    }
+
+    async fn analyze_and_publish(&self, uri: Uri, version: i32, text: String) {
+        let path = uri.to_file_path().map(|path| path.into_owned());
+        let name = path
+            .as_ref()
+            .map(|path| path.display().to_string())
+            .unwrap_or_else(|| uri.as_str().to_owned());
+        let finished = tokio::task::spawn_blocking(move || {
+            analyze(
+                &name,
+                path,
+                text.into_bytes(),
+                &AnalysisOptions::default(),
+                &DiskLoader,
+            )
+        })
+        .await;
+        let analysis = match finished {
+            Ok(analysis) => Arc::new(analysis),
+            Err(failure) => {
+                self.client
+                    .log_message(
+                        MessageType::ERROR,
+                        format!("analysis of {} failed: {failure}", uri.as_str()),
+                    )
+                    .await;
+                return;
+            }
+        };
+        let encoding = {
+            let mut state = self.state();
+            let encoding = state.encoding;
+            match state.documents.get_mut(&uri) {
+                Some(document) if document.version == version => {
+                    document.analysis = Some(analysis.clone())
+                }
+                // A newer edit has started its own analysis.
+                _ => return,
+            }
+            encoding
+        };
+        let mut by_file: BTreeMap<FileId, Vec<Diagnostic>> = BTreeMap::new();
+        by_file.entry(analysis.root).or_default();
+        for diagnostic in analysis.diagnostics() {
+            by_file
+                .entry(diagnostic.span.file)
+                .or_default()
+                .push(convert::diagnostic(&analysis, diagnostic, &uri, encoding));
+        }
+        for (file, diagnostics) in by_file {
+            if let Some(target) = convert::uri_of(&analysis, file, &uri) {
+                let version = (file == analysis.root).then_some(version);
+                self.client
+                    .publish_diagnostics(target, diagnostics, version)
+                    .await;
+            }
+        }
+    }
+}
+
+/// Applies one change to `text`: a range replacement, or the whole text.
+fn apply_change(text: &mut String, change: TextDocumentContentChangeEvent, encoding: Encoding) {
+    let Some(range) = change.range else {
+        *text = change.text;
+        return;
+    };
+    let lines = LineIndex::new(text);
+    let offset = |position: Position| {
+        lines.offset(
+            text,
+            LineCol {
+                line: position.line,
+                col: position.character,
+            },
+            encoding,
+        ) as usize
+    };
+    let (start, end) = (offset(range.start), offset(range.end));
+    let (start, end) = (start.min(end), start.max(end));
+    text.replace_range(start..end, &change.text);
+}
+
+fn negotiate_encoding(params: &InitializeParams) -> Encoding {
+    let offered = params
+        .capabilities
+        .general
+        .as_ref()
+        .and_then(|general| general.position_encodings.as_ref());
+    match offered {
+        Some(kinds) if kinds.contains(&PositionEncodingKind::UTF8) => Encoding::Utf8,
+        _ => Encoding::Utf16,
+    }
+}
+
+fn symbol_kind(kind: IdeSymbolKind) -> SymbolKind {
+    match kind {
+        IdeSymbolKind::Camera => SymbolKind::PROPERTY,
+        IdeSymbolKind::Light => SymbolKind::EVENT,
+        IdeSymbolKind::Surface => SymbolKind::STRUCT,
+        IdeSymbolKind::Object => SymbolKind::CLASS,
+        IdeSymbolKind::Aggregate => SymbolKind::NAMESPACE,
+        IdeSymbolKind::Variable => SymbolKind::VARIABLE,
+    }
+}
+
+fn document_symbol(snapshot: &Snapshot, symbol: &Symbol) -> DocumentSymbol {
+    #[allow(deprecated, reason = "the protocol requires the field to be present")]
+    DocumentSymbol {
+        name: symbol.name.clone(),
+        detail: symbol.detail.clone(),
+        kind: symbol_kind(symbol.kind),
+        tags: None,
+        deprecated: None,
+        range: snapshot.range(symbol.span),
+        selection_range: snapshot.range(symbol.selection),
+        children: Some(
+            symbol
+                .children
+                .iter()
+                .map(|c| document_symbol(snapshot, c))
+                .collect(),
+        ),
+    }
+}
+
+/// Delta-encodes tokens, splitting any that spans lines (a long comment).
+fn encode_semantic_tokens(snapshot: &Snapshot) -> Vec<SemanticToken> {
+    let analysis = &snapshot.analysis;
+    let file = analysis.db.get(analysis.root);
+    let mut encoded = Vec::new();
+    let (mut previous_line, mut previous_start) = (0, 0);
+    for token in raykit_ide::semantic_tokens(analysis) {
+        let mut start = token.span.start;
+        for piece in file.slice(token.span).split_inclusive('\n') {
+            let content = piece.trim_end_matches(['\n', '\r']);
+            let end = start + content.len() as u32;
+            if end > start {
+                let from = convert::position(file, start, snapshot.encoding);
+                let to = convert::position(file, end, snapshot.encoding);
+                let delta_line = from.line - previous_line;
+                let delta_start = if delta_line == 0 {
+                    from.character - previous_start
+                } else {
+                    from.character
+                };
+                encoded.push(SemanticToken {
+                    delta_line,
+                    delta_start,
+                    length: to.character - from.character,
+                    token_type: semantic_type(token.kind),
+                    token_modifiers_bitset: 0,
+                });
+                (previous_line, previous_start) = (from.line, from.character);
+            }
+            start += piece.len() as u32;
+        }
+    }
+    encoded
+}
+
+impl LanguageServer for Backend {
+    async fn initialize(&self, params: InitializeParams) -> Result<InitializeResult> {
+        let encoding = negotiate_encoding(&params);
+        self.state().encoding = encoding;
+        let position_encoding = match encoding {
+            Encoding::Utf8 => PositionEncodingKind::UTF8,
+            Encoding::Utf16 => PositionEncodingKind::UTF16,
+        };
+        Ok(InitializeResult {
+            server_info: Some(ServerInfo {
+                name: "raykit".to_owned(),
+                version: Some(env!("CARGO_PKG_VERSION").to_owned()),
+            }),
+            capabilities: ServerCapabilities {
+                position_encoding: Some(position_encoding),
+                text_document_sync: Some(TextDocumentSyncCapability::Kind(
+                    TextDocumentSyncKind::INCREMENTAL,
+                )),
+                hover_provider: Some(HoverProviderCapability::Simple(true)),
+                definition_provider: Some(OneOf::Left(true)),
+                references_provider: Some(OneOf::Left(true)),
+                document_highlight_provider: Some(OneOf::Left(true)),
+                document_symbol_provider: Some(OneOf::Left(true)),
+                semantic_tokens_provider: Some(
+                    SemanticTokensServerCapabilities::SemanticTokensOptions(
+                        SemanticTokensOptions {
+                            legend: SemanticTokensLegend {
+                                token_types: SEMANTIC_TYPES.to_vec(),
+                                token_modifiers: Vec::new(),
+                            },
+                            full: Some(SemanticTokensFullOptions::Bool(true)),
+                            ..SemanticTokensOptions::default()
+                        },
+                    ),
+                ),
+                ..ServerCapabilities::default()
+            },
+            ..InitializeResult::default()
+        })
+    }
+
+    async fn shutdown(&self) -> Result<()> {
+        Ok(())
+    }
+
+    async fn did_open(&self, params: DidOpenTextDocumentParams) {
+        let document = params.text_document;
+        self.state().documents.insert(
+            document.uri.clone(),
+            Document {
+                text: document.text.clone(),
+                version: document.version,
+                analysis: None,
+            },
+        );
+        self.analyze_and_publish(document.uri, document.version, document.text)
+            .await;
+    }
+
+    async fn did_change(&self, params: DidChangeTextDocumentParams) {
+        let uri = params.text_document.uri;
+        let version = params.text_document.version;
+        let text = {
+            let mut state = self.state();
+            let encoding = state.encoding;
+            let Some(document) = state.documents.get_mut(&uri) else {
+                return;
+            };
+            for change in params.content_changes {
+                apply_change(&mut document.text, change, encoding);
+            }
+            document.version = version;
+            document.text.clone()
+        };
+        self.analyze_and_publish(uri, version, text).await;
+    }
+
+    async fn did_close(&self, params: DidCloseTextDocumentParams) {
+        let uri = params.text_document.uri;
+        self.state().documents.remove(&uri);
+        self.client.publish_diagnostics(uri, Vec::new(), None).await;
+    }
+
+    async fn hover(&self, params: HoverParams) -> Result<Option<Hover>> {
+        let position = params.text_document_position_params;
+        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+            return Ok(None);
+        };
+        let offset = snapshot.root_offset(position.position);
+        Ok(
+            raykit_ide::hover(&snapshot.analysis, snapshot.analysis.root, offset).map(|hover| {
+                Hover {
+                    contents: HoverContents::Markup(MarkupContent {
+                        kind: MarkupKind::Markdown,
+                        value: hover.markdown,
+                    }),
+                    range: Some(snapshot.range(hover.span)),
+                }
+            }),
+        )
+    }
+
+    async fn goto_definition(
+        &self,
+        params: GotoDefinitionParams,
+    ) -> Result<Option<GotoDefinitionResponse>> {
+        let position = params.text_document_position_params;
+        let uri = position.text_document.uri;
+        let Some(snapshot) = self.snapshot(&uri) else {
+            return Ok(None);
+        };
+        let offset = snapshot.root_offset(position.position);
+        Ok(
+            raykit_ide::definition(&snapshot.analysis, snapshot.analysis.root, offset)
+                .and_then(|span| snapshot.location(span, &uri))
+                .map(GotoDefinitionResponse::Scalar),
+        )
+    }
+
+    async fn references(&self, params: ReferenceParams) -> Result<Option<Vec<Location>>> {
+        let position = params.text_document_position;
+        let uri = position.text_document.uri;
+        let Some(snapshot) = self.snapshot(&uri) else {
+            return Ok(None);
+        };
+        let offset = snapshot.root_offset(position.position);
+        let spans = raykit_ide::references(
+            &snapshot.analysis,
+            snapshot.analysis.root,
+            offset,
+            params.context.include_declaration,
+        );
+        Ok(Some(
+            spans
+                .into_iter()
+                .filter_map(|span| snapshot.location(span, &uri))
+                .collect(),
+        ))
+    }
+
+    async fn document_highlight(
+        &self,
+        params: DocumentHighlightParams,
+    ) -> Result<Option<Vec<DocumentHighlight>>> {
+        let position = params.text_document_position_params;
+        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+            return Ok(None);
+        };
+        let root = snapshot.analysis.root;
+        let offset = snapshot.root_offset(position.position);
+        let spans = raykit_ide::references(&snapshot.analysis, root, offset, true);
+        Ok(Some(
+            spans
+                .into_iter()
+                .filter(|span| span.file == root)
+                .map(|span| DocumentHighlight {
+                    range: snapshot.range(span),
+                    kind: None,
+                })
+                .collect(),
+        ))
+    }
+
+    async fn document_symbol(
+        &self,
+        params: DocumentSymbolParams,
+    ) -> Result<Option<DocumentSymbolResponse>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(None);
+        };
+        let symbols = raykit_ide::document_symbols(&snapshot.analysis);
+        Ok(Some(DocumentSymbolResponse::Nested(
+            symbols
+                .iter()
+                .map(|symbol| document_symbol(&snapshot, symbol))
+                .collect(),
+        )))
+    }
+
+    async fn semantic_tokens_full(
+        &self,
+        params: SemanticTokensParams,
+    ) -> Result<Option<SemanticTokensResult>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(None);
+        };
+        Ok(Some(SemanticTokensResult::Tokens(SemanticTokens {
+            result_id: None,
+            data: encode_semantic_tokens(&snapshot),
+        })))
+    }
+}
