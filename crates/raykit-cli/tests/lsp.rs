@@ -148,7 +148,10 @@ impl Server {
                 assert!(status.success(), "{status}");
                 return;
             }
-            assert!(Instant::now() < deadline, "the server did not exit after `exit`");
+            assert!(
+                Instant::now() < deadline,
+                "the server did not exit after `exit`"
+            );
             std::thread::sleep(Duration::from_millis(20));
         }
     }
@@ -171,7 +174,10 @@ fn diagnostics_follow_edits_and_the_server_exits() {
     assert_eq!(diagnostics[0]["code"], "syntax");
     assert_eq!(diagnostics[0]["range"]["start"], position(1, 0));
     assert_eq!(diagnostics[0]["range"]["end"], position(1, 12));
-    assert!(diagnostics[0]["message"].as_str().unwrap().contains("4 numbers, found 3"));
+    assert!(diagnostics[0]["message"]
+        .as_str()
+        .unwrap()
+        .contains("4 numbers, found 3"));
 
     // Insert the missing number: an incremental edit.
     server.notify(
@@ -193,7 +199,11 @@ fn positions_count_utf16_or_utf8_as_negotiated() {
         assert_eq!(init["result"]["capabilities"]["positionEncoding"], encoding);
         server.open(URI, text);
         let diagnostics = server.diagnostics(URI, 1);
-        assert_eq!(diagnostics[0]["range"]["start"], position(0, column), "{encoding}");
+        assert_eq!(
+            diagnostics[0]["range"]["start"],
+            position(0, column),
+            "{encoding}"
+        );
         server.stop();
     }
 }
@@ -207,9 +217,18 @@ fn hover_definition_references_symbols_and_tokens() {
     server.diagnostics(URI, 1);
     let document = json!({"uri": URI});
 
-    let hover = server.request("textDocument/hover", json!({"textDocument": document, "position": position(0, 1)}));
-    let contents = hover["result"]["contents"]["value"].as_str().unwrap().to_owned();
-    assert!(contents.contains("34.52°") && contents.contains("33.75°"), "{contents}");
+    let hover = server.request(
+        "textDocument/hover",
+        json!({"textDocument": document, "position": position(0, 1)}),
+    );
+    let contents = hover["result"]["contents"]["value"]
+        .as_str()
+        .unwrap()
+        .to_owned();
+    assert!(
+        contents.contains("34.52°") && contents.contains("33.75°"),
+        "{contents}"
+    );
 
     let definition = server.request(
         "textDocument/definition",
@@ -230,7 +249,10 @@ fn hover_definition_references_symbols_and_tokens() {
     );
     assert_eq!(highlights["result"].as_array().unwrap().len(), 3);
 
-    let symbols = server.request("textDocument/documentSymbol", json!({"textDocument": document}));
+    let symbols = server.request(
+        "textDocument/documentSymbol",
+        json!({"textDocument": document}),
+    );
     let names: Vec<&str> = symbols["result"]
         .as_array()
         .unwrap()
@@ -239,10 +261,73 @@ fn hover_definition_references_symbols_and_tokens() {
         .collect();
     assert_eq!(names, vec!["fov", "red"]);
 
-    let tokens = server.request("textDocument/semanticTokens/full", json!({"textDocument": document}));
+    let tokens = server.request(
+        "textDocument/semanticTokens/full",
+        json!({"textDocument": document}),
+    );
     let data = tokens["result"]["data"].as_array().unwrap();
     assert_eq!(data.len() % 5, 0);
     // The first token is `fov` at 0:0, three long, a keyword (type 0).
-    assert_eq!(data[..5], [json!(0), json!(0), json!(3), json!(0), json!(0)]);
+    assert_eq!(
+        data[..5],
+        [json!(0), json!(0), json!(3), json!(0), json!(0)]
+    );
+    server.stop();
+}
+
+#[test]
+fn completion_signature_help_and_inlay_hints() {
+    let text = "surface red diffuse 1 0 0\nfov 45\nscreen 640 480\nsphere 1.5 0 0 0\nlight 1 \n";
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, text);
+    server.diagnostics(URI, 1);
+    let document = json!({"uri": URI});
+
+    let completion = server.request(
+        "textDocument/completion",
+        json!({"textDocument": document, "position": position(4, 8)}),
+    );
+    let labels: Vec<&str> = completion["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels, vec!["ambient", "point", "directional", "extended", "spot", "area"]);
+
+    let at_start = server.request(
+        "textDocument/completion",
+        json!({"textDocument": document, "position": position(0, 0)}),
+    );
+    let sphere = at_start["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["label"] == "sphere" && c["insertTextFormat"] == 2)
+        .expect("a sphere snippet");
+    assert_eq!(sphere["insertText"], "sphere ${1:radius} ${2:centre_x} ${3:centre_y} ${4:centre_z}");
+
+    let help = server.request(
+        "textDocument/signatureHelp",
+        json!({"textDocument": document, "position": position(3, 11)}),
+    );
+    assert_eq!(help["result"]["signatures"][0]["label"], "sphere [surface] radius x y z");
+    assert_eq!(help["result"]["activeParameter"], 1, "on the centre: {help}");
+
+    let hints = server.request(
+        "textDocument/inlayHint",
+        json!({"textDocument": document, "range": {"start": position(0, 0), "end": position(5, 0)}}),
+    );
+    let hints = hints["result"].as_array().unwrap();
+    let at = |line: u32, character: u32| {
+        hints
+            .iter()
+            .find(|h| h["position"] == position(line, character))
+            .map(|h| h["label"].as_str().unwrap().to_owned())
+    };
+    assert_eq!(at(3, 7).as_deref(), Some("radius:"));
+    assert_eq!(at(3, 11).as_deref(), Some("centre:"));
+    assert_eq!(at(1, 6).as_deref(), Some(" vfov 34.52°"));
     server.stop();
 }

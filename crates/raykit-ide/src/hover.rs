@@ -5,6 +5,9 @@ use raykit_lexer::{lex, TokenKind};
 use raykit_scene::names::NameAt;
 use raykit_span::{FileId, Span};
 
+use crate::arguments::slots;
+use crate::keywords::{keyword_doc, KeywordDoc};
+
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct Hover {
     /// What the hover is about.
@@ -29,12 +32,46 @@ pub fn hover(analysis: &Analysis, file: FileId, offset: u32) -> Option<Hover> {
     let token = lex(&source.text[start as usize..end as usize], start)
         .find(|token| token.start <= offset && offset < token.end())?;
     let span = Span::new(file, token.start, token.end());
-    let markdown = match token.kind {
-        TokenKind::KwFov => fov_hover(analysis),
-        TokenKind::KwEyep | TokenKind::KwLookp => distance_hover(analysis),
-        _ => return None,
+    let word = &source.text[token.range()];
+    let documented = keyword_doc(word)
+        .filter(|_| token.kind.is_keyword())
+        .map(KeywordDoc::markdown);
+    let derived = match token.kind {
+        TokenKind::KwFov => Some(fov_hover(analysis)),
+        TokenKind::KwEyep | TokenKind::KwLookp => Some(distance_hover(analysis)),
+        _ => None,
+    };
+    let markdown = match (documented, derived) {
+        (Some(doc), Some(derived)) => format!(
+            "{doc}
+
+---
+
+{derived}"
+        ),
+        (Some(text), None) | (None, Some(text)) => text,
+        (None, None) => return argument_hover(&source.text, file, offset),
     };
     Some(Hover { span, markdown })
+}
+
+/// On a number: which argument of which keyword it is.
+fn argument_hover(text: &str, file: FileId, offset: u32) -> Option<Hover> {
+    let slot = slots(text)
+        .into_iter()
+        .find(|slot| slot.start <= offset && offset < slot.end)?;
+    let part = match slot.param.numbers {
+        1 => String::new(),
+        3 => format!(
+            " ({})",
+            ["x", "y", "z"].get(slot.within).copied().unwrap_or("")
+        ),
+        n => format!(" ({} of {n})", slot.within + 1),
+    };
+    Some(Hover {
+        span: Span::new(file, slot.start, slot.end),
+        markdown: format!("`{}`: {}{part}", slot.keyword.keyword, slot.param.name),
+    })
 }
 
 fn name_hover(analysis: &Analysis, found: NameAt<'_>) -> Hover {
@@ -136,11 +173,18 @@ mod tests {
             "{}",
             hover.markdown
         );
-        assert!(super::hover(
-            &analysis,
-            analysis.root,
-            text.find("1 0 0 0").unwrap() as u32
-        )
-        .is_none());
+        let number_at = text.find("1 0 0 0").unwrap() as u32;
+        let number = super::hover(&analysis, analysis.root, number_at).unwrap();
+        assert_eq!(number.markdown, "`sphere`: radius");
+        let centre = super::hover(&analysis, analysis.root, number_at + 4).unwrap();
+        assert_eq!(centre.markdown, "`sphere`: centre (y)");
+        let keyword = super::hover(&analysis, analysis.root, 1).unwrap();
+        assert!(
+            keyword
+                .markdown
+                .starts_with("**surface** — `surface name [components]`"),
+            "{}",
+            keyword.markdown
+        );
     }
 }

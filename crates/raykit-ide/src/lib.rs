@@ -2,14 +2,23 @@
 //! byte spans, free of any protocol: the language server only converts
 //! positions and shapes. Each module answers one kind of question.
 
+mod arguments;
+mod completion;
 mod hover;
+mod keywords;
 mod navigation;
 mod semantic;
+mod signature;
 mod symbols;
 
+pub use completion::{completions, Completion, CompletionKind};
 pub use hover::{hover, Hover};
+pub use keywords::{keyword_doc, KeywordDoc, Param, Role};
 pub use navigation::{definition, references};
 pub use semantic::{semantic_tokens, SemanticKind, SemanticToken};
+pub use signature::{
+    inlay_hints, signature_help, signature_of_keyword, InlayHint, InlayKind, Signature,
+};
 pub use symbols::{document_symbols, Symbol, SymbolKind};
 
 pub use raykit_analysis::Analysis;

@@ -17,7 +17,9 @@ use tower_lsp_server::{LspService, Server};
 /// Serves the protocol on standard input and output until the client says
 /// `exit` (or goes away).
 pub fn run_stdio() -> std::io::Result<()> {
-    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()?;
     runtime.block_on(async {
         let (service, socket) = LspService::new(Backend::new);
         Server::new(tokio::io::stdin(), tokio::io::stdout(), socket)

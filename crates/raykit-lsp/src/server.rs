@@ -2,7 +2,10 @@ use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use raykit_analysis::{analyze, Analysis, AnalysisOptions, DiskLoader};
-use raykit_ide::{SemanticKind, Symbol, SymbolKind as IdeSymbolKind};
+use raykit_ide::{
+    CompletionKind as IdeCompletionKind, InlayKind, SemanticKind, Symbol,
+    SymbolKind as IdeSymbolKind,
+};
 use raykit_span::{Encoding, FileId, LineCol, LineIndex, Span};
 use tower_lsp_server::jsonrpc::Result;
 use tower_lsp_server::ls_types::*;
@@ -193,6 +196,26 @@ fn negotiate_encoding(params: &InitializeParams) -> Encoding {
     }
 }
 
+fn completion_item(completion: raykit_ide::Completion) -> CompletionItem {
+    let kind = match completion.kind {
+        IdeCompletionKind::Keyword => CompletionItemKind::KEYWORD,
+        IdeCompletionKind::Snippet => CompletionItemKind::SNIPPET,
+        IdeCompletionKind::Surface => CompletionItemKind::STRUCT,
+        IdeCompletionKind::Object => CompletionItemKind::CLASS,
+        IdeCompletionKind::Variable => CompletionItemKind::VARIABLE,
+        IdeCompletionKind::Builtin => CompletionItemKind::FUNCTION,
+    };
+    let is_snippet = completion.snippet.is_some();
+    CompletionItem {
+        label: completion.label,
+        kind: Some(kind),
+        detail: completion.detail,
+        insert_text: completion.snippet,
+        insert_text_format: is_snippet.then_some(InsertTextFormat::SNIPPET),
+        ..CompletionItem::default()
+    }
+}
+
 fn symbol_kind(kind: IdeSymbolKind) -> SymbolKind {
     match kind {
         IdeSymbolKind::Camera => SymbolKind::PROPERTY,
@@ -282,6 +305,15 @@ impl LanguageServer for Backend {
                 references_provider: Some(OneOf::Left(true)),
                 document_highlight_provider: Some(OneOf::Left(true)),
                 document_symbol_provider: Some(OneOf::Left(true)),
+                completion_provider: Some(CompletionOptions {
+                    trigger_characters: Some(vec![" ".to_owned(), "(".to_owned()]),
+                    ..CompletionOptions::default()
+                }),
+                signature_help_provider: Some(SignatureHelpOptions {
+                    trigger_characters: Some(vec![" ".to_owned()]),
+                    ..SignatureHelpOptions::default()
+                }),
+                inlay_hint_provider: Some(OneOf::Left(true)),
                 semantic_tokens_provider: Some(
                     SemanticTokensServerCapabilities::SemanticTokensOptions(
                         SemanticTokensOptions {
@@ -436,6 +468,79 @@ impl LanguageServer for Backend {
                 .map(|symbol| document_symbol(&snapshot, symbol))
                 .collect(),
         )))
+    }
+
+    async fn completion(&self, params: CompletionParams) -> Result<Option<CompletionResponse>> {
+        let position = params.text_document_position;
+        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+            return Ok(None);
+        };
+        let offset = snapshot.root_offset(position.position);
+        let items = raykit_ide::completions(&snapshot.analysis, snapshot.analysis.root, offset);
+        Ok(Some(CompletionResponse::Array(
+            items.into_iter().map(completion_item).collect(),
+        )))
+    }
+
+    async fn signature_help(&self, params: SignatureHelpParams) -> Result<Option<SignatureHelp>> {
+        let position = params.text_document_position_params;
+        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+            return Ok(None);
+        };
+        let offset = snapshot.root_offset(position.position);
+        let Some(signature) =
+            raykit_ide::signature_help(&snapshot.analysis, snapshot.analysis.root, offset)
+        else {
+            return Ok(None);
+        };
+        let parameters = signature
+            .params()
+            .into_iter()
+            .map(|param| ParameterInformation {
+                label: ParameterLabel::Simple(param.name.to_owned()),
+                documentation: None,
+            })
+            .collect();
+        Ok(Some(SignatureHelp {
+            signatures: vec![SignatureInformation {
+                label: signature.keyword.synopsis.to_owned(),
+                documentation: Some(Documentation::String(signature.keyword.summary.to_owned())),
+                parameters: Some(parameters),
+                active_parameter: signature.active.map(|i| i as u32),
+            }],
+            active_signature: Some(0),
+            active_parameter: signature.active.map(|i| i as u32),
+        }))
+    }
+
+    async fn inlay_hint(&self, params: InlayHintParams) -> Result<Option<Vec<InlayHint>>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(None);
+        };
+        let root = snapshot.analysis.root;
+        let span = Span::new(
+            root,
+            snapshot.root_offset(params.range.start),
+            snapshot.root_offset(params.range.end),
+        );
+        let file = snapshot.analysis.db.get(root);
+        let hints = raykit_ide::inlay_hints(&snapshot.analysis, root, span)
+            .into_iter()
+            .map(|hint| InlayHint {
+                position: convert::position(file, hint.offset, snapshot.encoding),
+                label: InlayHintLabel::String(hint.label),
+                kind: Some(match hint.kind {
+                    InlayKind::Parameter => InlayHintKind::PARAMETER,
+                    InlayKind::Value => InlayHintKind::TYPE,
+                }),
+                text_edits: None,
+                tooltip: None,
+                padding_left: None,
+                padding_right: Some(hint.kind == InlayKind::Parameter),
+                data: None,
+            })
+            .collect();
+        Ok(Some(hints))
     }
 
     async fn semantic_tokens_full(
