@@ -294,7 +294,17 @@ fn completion_signature_help_and_inlay_hints() {
         .iter()
         .map(|c| c["label"].as_str().unwrap())
         .collect();
-    assert_eq!(labels, vec!["ambient", "point", "directional", "extended", "spot", "area"]);
+    assert_eq!(
+        labels,
+        vec![
+            "ambient",
+            "point",
+            "directional",
+            "extended",
+            "spot",
+            "area"
+        ]
+    );
 
     let at_start = server.request(
         "textDocument/completion",
@@ -306,14 +316,23 @@ fn completion_signature_help_and_inlay_hints() {
         .iter()
         .find(|c| c["label"] == "sphere" && c["insertTextFormat"] == 2)
         .expect("a sphere snippet");
-    assert_eq!(sphere["insertText"], "sphere ${1:radius} ${2:centre_x} ${3:centre_y} ${4:centre_z}");
+    assert_eq!(
+        sphere["insertText"],
+        "sphere ${1:radius} ${2:centre_x} ${3:centre_y} ${4:centre_z}"
+    );
 
     let help = server.request(
         "textDocument/signatureHelp",
         json!({"textDocument": document, "position": position(3, 11)}),
     );
-    assert_eq!(help["result"]["signatures"][0]["label"], "sphere [surface] radius x y z");
-    assert_eq!(help["result"]["activeParameter"], 1, "on the centre: {help}");
+    assert_eq!(
+        help["result"]["signatures"][0]["label"],
+        "sphere [surface] radius x y z"
+    );
+    assert_eq!(
+        help["result"]["activeParameter"], 1,
+        "on the centre: {help}"
+    );
 
     let hints = server.request(
         "textDocument/inlayHint",
@@ -330,4 +349,90 @@ fn completion_signature_help_and_inlay_hints() {
     assert_eq!(at(3, 11).as_deref(), Some("centre:"));
     assert_eq!(at(1, 6).as_deref(), Some(" vfov 34.52°"));
     server.stop();
+}
+
+#[test]
+fn rename_folding_selection_links_colours_actions_and_workspace_symbols() {
+    let dir = std::env::temp_dir().join(format!("raykit-lsp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("part.ray"), "surface blue diffuse 0 0 1\n").unwrap();
+    let scene = dir.join("scene.ray");
+    let text = "#include \"part.ray\"\nsurface red\n\tdiffuse .8 .1 .1\nlist\n\tsphere red 1 0 0 0\n\tsphere blu 1 0 0 0\nend\n";
+    std::fs::write(&scene, text).unwrap();
+    let uri = format!("file://{}", scene.display());
+    let part_uri = format!("file://{}", dir.join("part.ray").display());
+
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(&uri, text);
+    let diagnostics = server.diagnostics(&uri, 1);
+    assert!(diagnostics.iter().any(|d| d["code"] == "undefined-name"), "{diagnostics:?}");
+    let document = json!({"uri": uri});
+
+    let prepare = server.request(
+        "textDocument/prepareRename",
+        json!({"textDocument": document, "position": position(4, 9)}),
+    );
+    assert_eq!(prepare["result"]["start"], position(4, 8));
+    let refused = server.request(
+        "textDocument/prepareRename",
+        json!({"textDocument": document, "position": position(4, 2)}),
+    );
+    assert!(refused.get("error").is_some(), "keywords cannot be renamed: {refused}");
+    let rename = server.request(
+        "textDocument/rename",
+        json!({"textDocument": document, "position": position(4, 9), "newName": "crimson"}),
+    );
+    assert_eq!(rename["result"]["changes"][&uri].as_array().unwrap().len(), 2);
+    let to_keyword = server.request(
+        "textDocument/rename",
+        json!({"textDocument": document, "position": position(4, 9), "newName": "wood"}),
+    );
+    assert!(to_keyword.get("error").is_some());
+
+    let folds = server.request("textDocument/foldingRange", json!({"textDocument": document}));
+    let folds: Vec<(u64, u64)> = folds["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| (f["startLine"].as_u64().unwrap(), f["endLine"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(folds, vec![(1, 2), (3, 6)]);
+
+    let selection = server.request(
+        "textDocument/selectionRange",
+        json!({"textDocument": document, "positions": [position(4, 12)]}),
+    );
+    let first = &selection["result"][0];
+    assert_eq!(first["range"]["start"], position(4, 12), "the number");
+    assert_eq!(first["parent"]["range"]["start"], position(4, 1), "the sphere");
+    assert_eq!(first["parent"]["parent"]["range"]["start"], position(3, 0), "the list");
+
+    let links = server.request("textDocument/documentLink", json!({"textDocument": document}));
+    assert_eq!(links["result"][0]["target"], part_uri.as_str());
+
+    let colors = server.request("textDocument/documentColor", json!({"textDocument": document}));
+    let color = &colors["result"][0];
+    assert_eq!(color["range"]["start"], position(2, 9));
+    assert!((color["color"]["red"].as_f64().unwrap() - 0.8).abs() < 1e-6);
+    let presentation = server.request(
+        "textDocument/colorPresentation",
+        json!({"textDocument": document, "color": {"red": 0.5, "green": 0.25, "blue": 1.0, "alpha": 1.0},
+               "range": color["range"]}),
+    );
+    assert_eq!(presentation["result"][0]["label"], "0.5 0.25 1");
+
+    let actions = server.request(
+        "textDocument/codeAction",
+        json!({"textDocument": document, "range": {"start": position(5, 8), "end": position(5, 11)}, "context": {"diagnostics": []}}),
+    );
+    let actions = actions["result"].as_array().unwrap();
+    let fix = actions.iter().find(|a| a["title"].as_str().unwrap().contains("blue")).expect("a did-you-mean fix");
+    assert_eq!(fix["edit"]["changes"][&uri][0]["newText"], "blue");
+
+    let symbols = server.request("workspace/symbol", json!({"query": "re"}));
+    let names: Vec<&str> = symbols["result"].as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert!(names.contains(&"red"), "{names:?}");
+    server.stop();
+    let _ = std::fs::remove_dir_all(&dir);
 }

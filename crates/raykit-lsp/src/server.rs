@@ -7,7 +7,7 @@ use raykit_ide::{
     SymbolKind as IdeSymbolKind,
 };
 use raykit_span::{Encoding, FileId, LineCol, LineIndex, Span};
-use tower_lsp_server::jsonrpc::Result;
+use tower_lsp_server::jsonrpc::{self, Result};
 use tower_lsp_server::ls_types::*;
 use tower_lsp_server::{Client, LanguageServer};
 
@@ -314,6 +314,19 @@ impl LanguageServer for Backend {
                     ..SignatureHelpOptions::default()
                 }),
                 inlay_hint_provider: Some(OneOf::Left(true)),
+                rename_provider: Some(OneOf::Right(RenameOptions {
+                    prepare_provider: Some(true),
+                    work_done_progress_options: WorkDoneProgressOptions::default(),
+                })),
+                folding_range_provider: Some(FoldingRangeProviderCapability::Simple(true)),
+                selection_range_provider: Some(SelectionRangeProviderCapability::Simple(true)),
+                document_link_provider: Some(DocumentLinkOptions {
+                    resolve_provider: Some(false),
+                    work_done_progress_options: WorkDoneProgressOptions::default(),
+                }),
+                color_provider: Some(ColorProviderCapability::Simple(true)),
+                code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
+                workspace_symbol_provider: Some(OneOf::Left(true)),
                 semantic_tokens_provider: Some(
                     SemanticTokensServerCapabilities::SemanticTokensOptions(
                         SemanticTokensOptions {
@@ -541,6 +554,232 @@ impl LanguageServer for Backend {
             })
             .collect();
         Ok(Some(hints))
+    }
+
+    async fn prepare_rename(
+        &self,
+        params: TextDocumentPositionParams,
+    ) -> Result<Option<PrepareRenameResponse>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(None);
+        };
+        let offset = snapshot.root_offset(params.position);
+        match raykit_ide::prepare_rename(&snapshot.analysis, snapshot.analysis.root, offset) {
+            Ok(span) => Ok(Some(PrepareRenameResponse::Range(snapshot.range(span)))),
+            Err(reason) => Err(jsonrpc::Error::invalid_params(reason)),
+        }
+    }
+
+    async fn rename(&self, params: RenameParams) -> Result<Option<WorkspaceEdit>> {
+        if let Some(reason) = raykit_ide::invalid_new_name(&params.new_name) {
+            return Err(jsonrpc::Error::invalid_params(reason));
+        }
+        let position = params.text_document_position;
+        let uri = position.text_document.uri;
+        let Some(snapshot) = self.snapshot(&uri) else {
+            return Ok(None);
+        };
+        let offset = snapshot.root_offset(position.position);
+        let spans = raykit_ide::rename(&snapshot.analysis, snapshot.analysis.root, offset)
+            .map_err(jsonrpc::Error::invalid_params)?;
+        let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
+        for span in spans {
+            if let Some(location) = snapshot.location(span, &uri) {
+                changes
+                    .entry(location.uri)
+                    .or_default()
+                    .push(TextEdit::new(location.range, params.new_name.clone()));
+            }
+        }
+        Ok(Some(WorkspaceEdit::new(changes)))
+    }
+
+    async fn folding_range(&self, params: FoldingRangeParams) -> Result<Option<Vec<FoldingRange>>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(None);
+        };
+        let folds = raykit_ide::folding_ranges(&snapshot.analysis)
+            .into_iter()
+            .map(|fold| {
+                let range = snapshot.range(fold.span);
+                FoldingRange {
+                    start_line: range.start.line,
+                    end_line: range.end.line,
+                    kind: Some(match fold.kind {
+                        raykit_ide::FoldKind::Region => FoldingRangeKind::Region,
+                        raykit_ide::FoldKind::Comment => FoldingRangeKind::Comment,
+                    }),
+                    ..FoldingRange::default()
+                }
+            })
+            .collect();
+        Ok(Some(folds))
+    }
+
+    async fn selection_range(
+        &self,
+        params: SelectionRangeParams,
+    ) -> Result<Option<Vec<SelectionRange>>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(None);
+        };
+        let root = snapshot.analysis.root;
+        let ranges = params
+            .positions
+            .into_iter()
+            .map(|position| {
+                let offset = snapshot.root_offset(position);
+                let spans = raykit_ide::selection_ranges(&snapshot.analysis, root, offset);
+                // Built outermost first, so each range can own its parent.
+                spans
+                    .into_iter()
+                    .rev()
+                    .fold(None, |parent: Option<SelectionRange>, span| {
+                        Some(SelectionRange {
+                            range: snapshot.range(span),
+                            parent: parent.map(Box::new),
+                        })
+                    })
+            })
+            .map(|range| {
+                range.unwrap_or(SelectionRange {
+                    range: Range::default(),
+                    parent: None,
+                })
+            })
+            .collect();
+        Ok(Some(ranges))
+    }
+
+    async fn document_link(&self, params: DocumentLinkParams) -> Result<Option<Vec<DocumentLink>>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(None);
+        };
+        let links = raykit_ide::document_links(&snapshot.analysis)
+            .into_iter()
+            .filter_map(|link| {
+                Some(DocumentLink {
+                    range: snapshot.range(link.span),
+                    target: Some(Uri::from_file_path(&link.target)?),
+                    tooltip: Some(link.target.display().to_string()),
+                    data: None,
+                })
+            })
+            .collect();
+        Ok(Some(links))
+    }
+
+    async fn document_color(&self, params: DocumentColorParams) -> Result<Vec<ColorInformation>> {
+        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            return Ok(Vec::new());
+        };
+        let colors = raykit_ide::document_colors(&snapshot.analysis)
+            .into_iter()
+            .map(|swatch| {
+                let [red, green, blue] = swatch.rgb.map(|c| c.clamp(0.0, 1.0) as f32);
+                ColorInformation {
+                    range: snapshot.range(swatch.span),
+                    color: Color {
+                        red,
+                        green,
+                        blue,
+                        alpha: 1.0,
+                    },
+                }
+            })
+            .collect();
+        Ok(colors)
+    }
+
+    async fn color_presentation(
+        &self,
+        params: ColorPresentationParams,
+    ) -> Result<Vec<ColorPresentation>> {
+        let color = params.color;
+        let text = raykit_ide::color_text([color.red, color.green, color.blue].map(f64::from));
+        Ok(vec![ColorPresentation {
+            label: text.clone(),
+            text_edit: Some(TextEdit::new(params.range, text)),
+            additional_text_edits: None,
+        }])
+    }
+
+    async fn code_action(&self, params: CodeActionParams) -> Result<Option<CodeActionResponse>> {
+        let uri = params.text_document.uri;
+        let Some(snapshot) = self.snapshot(&uri) else {
+            return Ok(None);
+        };
+        let root = snapshot.analysis.root;
+        let start = snapshot.root_offset(params.range.start);
+        let end = snapshot.root_offset(params.range.end);
+        let mut actions = Vec::new();
+        for diagnostic in snapshot.analysis.diagnostics() {
+            let span = diagnostic.span;
+            if span.file != root || span.end < start || span.start > end {
+                continue;
+            }
+            for fix in &diagnostic.fixes {
+                let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
+                for edit in &fix.edits {
+                    if let Some(location) = snapshot.location(edit.span, &uri) {
+                        changes
+                            .entry(location.uri)
+                            .or_default()
+                            .push(TextEdit::new(location.range, edit.replacement.clone()));
+                    }
+                }
+                actions.push(CodeActionOrCommand::CodeAction(CodeAction {
+                    title: fix.title.clone(),
+                    kind: Some(CodeActionKind::QUICKFIX),
+                    diagnostics: Some(vec![convert::diagnostic(
+                        &snapshot.analysis,
+                        diagnostic,
+                        &uri,
+                        snapshot.encoding,
+                    )]),
+                    edit: Some(WorkspaceEdit::new(changes)),
+                    is_preferred: Some(fix.safe),
+                    ..CodeAction::default()
+                }));
+            }
+        }
+        Ok(Some(actions))
+    }
+
+    async fn symbol(
+        &self,
+        params: WorkspaceSymbolParams,
+    ) -> Result<Option<WorkspaceSymbolResponse>> {
+        let query = params.query.to_lowercase();
+        let open: Vec<(Uri, Arc<Analysis>)> = {
+            let state = self.state();
+            state
+                .documents
+                .iter()
+                .filter_map(|(uri, document)| Some((uri.clone(), document.analysis.clone()?)))
+                .collect()
+        };
+        let encoding = self.state().encoding;
+        let mut found = Vec::new();
+        for (uri, analysis) in open {
+            let snapshot = Snapshot { analysis, encoding };
+            let mut stack = raykit_ide::document_symbols(&snapshot.analysis);
+            while let Some(symbol) = stack.pop() {
+                if symbol.name.to_lowercase().contains(&query) {
+                    #[allow(deprecated, reason = "the protocol requires the field to be present")]
+                    found.push(SymbolInformation {
+                        name: symbol.name.clone(),
+                        kind: symbol_kind(symbol.kind),
+                        tags: None,
+                        deprecated: None,
+                        location: Location::new(uri.clone(), snapshot.range(symbol.selection)),
+                        container_name: None,
+                    });
+                }
+                stack.extend(symbol.children);
+            }
+        }
+        Ok(Some(WorkspaceSymbolResponse::Flat(found)))
     }
 
     async fn semantic_tokens_full(
