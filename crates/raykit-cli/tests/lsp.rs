@@ -41,8 +41,13 @@ fn read_message(reader: &mut impl BufRead) -> Option<Value> {
 
 impl Server {
     fn start() -> Server {
+        Self::start_with(&[])
+    }
+
+    fn start_with(env: &[(&str, &str)]) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_raykit"))
             .arg("lsp")
+            .envs(env.iter().copied())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -68,7 +73,10 @@ impl Server {
     }
 
     fn send(&mut self, message: Value) {
-        let body = message.to_string();
+        self.send_raw(&message.to_string());
+    }
+
+    fn send_raw(&mut self, body: &str) {
         write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
         self.stdin.flush().unwrap();
     }
@@ -435,4 +443,45 @@ fn rename_folding_selection_links_colours_actions_and_workspace_symbols() {
     assert!(names.contains(&"red"), "{names:?}");
     server.stop();
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn failures_are_protocol_errors_and_the_server_goes_on() {
+    let mut server = Server::start_with(&[("RAYKIT_LSP_FAULT_INJECTION", "1")]);
+    let early = server.request("textDocument/hover", json!({"textDocument": {"uri": URI}, "position": position(0, 0)}));
+    assert_eq!(early["error"]["code"], -32002, "before initialize: {early}");
+    server.initialize(&["utf-16"]);
+    server.open(URI, "sphere 1 0 0 0\n");
+    server.diagnostics(URI, 1);
+
+    let crashed = server.request("raykit/panicForTesting", json!({}));
+    assert_eq!(crashed["error"]["code"], -32603, "{crashed}");
+    assert!(crashed["error"]["message"].as_str().unwrap().contains("injected"));
+
+    let unknown = server.request("raykit/noSuchMethod", json!({}));
+    assert_eq!(unknown["error"]["code"], -32601, "{unknown}");
+
+    server.send_raw("{this is not json");
+    let mut deadline = Instant::now() + PATIENCE;
+    let parse_error = loop {
+        let message = server.next(deadline);
+        if message["error"]["code"] == -32700 {
+            break message;
+        }
+        server.pending.push(message);
+        deadline = deadline.max(Instant::now());
+    };
+    assert!(parse_error["error"]["message"].as_str().unwrap().contains("not JSON"), "{parse_error}");
+    // A header without a length, then a good request: the server goes on.
+    write!(server.stdin, "Content-Type: nothing\r\n\r\n").unwrap();
+    let out_of_range = server.request(
+        "textDocument/hover",
+        json!({"textDocument": {"uri": URI}, "position": position(999, 999)}),
+    );
+    assert!(out_of_range.get("error").is_none(), "{out_of_range}");
+
+    // Still serving after all of that.
+    let symbols = server.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
+    assert!(symbols["result"].is_array(), "{symbols}");
+    server.stop();
 }

@@ -9,10 +9,16 @@
 
 mod convert;
 mod server;
+mod transport;
 
 pub use server::Backend;
 
 use tower_lsp_server::{LspService, Server};
+
+/// When set, the server offers `raykit/panicForTesting`, a request whose
+/// handler panics: the tests use it to show that a failing request costs
+/// only an error response.
+pub const FAULT_INJECTION: &str = "RAYKIT_LSP_FAULT_INJECTION";
 
 /// Serves the protocol on standard input and output until the client says
 /// `exit` (or goes away).
@@ -21,10 +27,19 @@ pub fn run_stdio() -> std::io::Result<()> {
         .enable_all()
         .build()?;
     runtime.block_on(async {
-        let (service, socket) = LspService::new(Backend::new);
-        Server::new(tokio::io::stdin(), tokio::io::stdout(), socket)
-            .serve(service)
-            .await;
+        let mut builder = LspService::build(Backend::new)
+            .custom_method(transport::INVALID_MESSAGE, Backend::invalid_message);
+        if std::env::var_os(FAULT_INJECTION).is_some() {
+            builder = builder.custom_method("raykit/panicForTesting", Backend::panic_for_testing);
+        }
+        let (service, socket) = builder.finish();
+        Server::new(
+            transport::checked(tokio::io::stdin()),
+            tokio::io::stdout(),
+            socket,
+        )
+        .serve(service)
+        .await;
     });
     // Standard input may still be open (the client keeps it after `exit`):
     // do not wait for the runtime's blocked reader.

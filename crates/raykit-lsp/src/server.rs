@@ -94,6 +94,21 @@ impl Backend {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    /// Answers a message the transport guard could not pass on.
+    pub async fn invalid_message(&self, params: serde_json::Value) -> Result<serde_json::Value> {
+        let mut error = jsonrpc::Error::parse_error();
+        if let Some(problem) = params["problem"].as_str() {
+            error.message = format!("parse error: {problem}").into();
+        }
+        Err(error)
+    }
+
+    pub async fn panic_for_testing(&self, _params: serde_json::Value) -> Result<serde_json::Value> {
+        guarded("raykit/panicForTesting", || {
+            panic!("a fault injected by a test")
+        })
+    }
+
     fn snapshot(&self, uri: &Uri) -> Option<Snapshot> {
         let state = self.state();
         let analysis = state.documents.get(uri)?.analysis.clone()?;
@@ -160,6 +175,21 @@ impl Backend {
             }
         }
     }
+}
+
+/// Runs a request's work so that a panic in it becomes an error response
+/// instead of taking the server down.
+fn guarded<T>(request: &str, work: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).unwrap_or_else(|payload| {
+        let reason = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        let mut error = jsonrpc::Error::internal_error();
+        error.message = format!("raykit failed while answering {request}: {reason}").into();
+        Err(error)
+    })
 }
 
 /// Applies one change to `text`: a range replacement, or the whole text.
@@ -388,410 +418,451 @@ impl LanguageServer for Backend {
     }
 
     async fn hover(&self, params: HoverParams) -> Result<Option<Hover>> {
-        let position = params.text_document_position_params;
-        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
-            return Ok(None);
-        };
-        let offset = snapshot.root_offset(position.position);
-        Ok(
-            raykit_ide::hover(&snapshot.analysis, snapshot.analysis.root, offset).map(|hover| {
-                Hover {
-                    contents: HoverContents::Markup(MarkupContent {
-                        kind: MarkupKind::Markdown,
-                        value: hover.markdown,
-                    }),
-                    range: Some(snapshot.range(hover.span)),
-                }
-            }),
-        )
+        guarded("hover", || {
+            let position = params.text_document_position_params;
+            let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+                return Ok(None);
+            };
+            let offset = snapshot.root_offset(position.position);
+            Ok(
+                raykit_ide::hover(&snapshot.analysis, snapshot.analysis.root, offset).map(
+                    |hover| Hover {
+                        contents: HoverContents::Markup(MarkupContent {
+                            kind: MarkupKind::Markdown,
+                            value: hover.markdown,
+                        }),
+                        range: Some(snapshot.range(hover.span)),
+                    },
+                ),
+            )
+        })
     }
 
     async fn goto_definition(
         &self,
         params: GotoDefinitionParams,
     ) -> Result<Option<GotoDefinitionResponse>> {
-        let position = params.text_document_position_params;
-        let uri = position.text_document.uri;
-        let Some(snapshot) = self.snapshot(&uri) else {
-            return Ok(None);
-        };
-        let offset = snapshot.root_offset(position.position);
-        Ok(
-            raykit_ide::definition(&snapshot.analysis, snapshot.analysis.root, offset)
-                .and_then(|span| snapshot.location(span, &uri))
-                .map(GotoDefinitionResponse::Scalar),
-        )
+        guarded("goto_definition", || {
+            let position = params.text_document_position_params;
+            let uri = position.text_document.uri;
+            let Some(snapshot) = self.snapshot(&uri) else {
+                return Ok(None);
+            };
+            let offset = snapshot.root_offset(position.position);
+            Ok(
+                raykit_ide::definition(&snapshot.analysis, snapshot.analysis.root, offset)
+                    .and_then(|span| snapshot.location(span, &uri))
+                    .map(GotoDefinitionResponse::Scalar),
+            )
+        })
     }
 
     async fn references(&self, params: ReferenceParams) -> Result<Option<Vec<Location>>> {
-        let position = params.text_document_position;
-        let uri = position.text_document.uri;
-        let Some(snapshot) = self.snapshot(&uri) else {
-            return Ok(None);
-        };
-        let offset = snapshot.root_offset(position.position);
-        let spans = raykit_ide::references(
-            &snapshot.analysis,
-            snapshot.analysis.root,
-            offset,
-            params.context.include_declaration,
-        );
-        Ok(Some(
-            spans
-                .into_iter()
-                .filter_map(|span| snapshot.location(span, &uri))
-                .collect(),
-        ))
+        guarded("references", || {
+            let position = params.text_document_position;
+            let uri = position.text_document.uri;
+            let Some(snapshot) = self.snapshot(&uri) else {
+                return Ok(None);
+            };
+            let offset = snapshot.root_offset(position.position);
+            let spans = raykit_ide::references(
+                &snapshot.analysis,
+                snapshot.analysis.root,
+                offset,
+                params.context.include_declaration,
+            );
+            Ok(Some(
+                spans
+                    .into_iter()
+                    .filter_map(|span| snapshot.location(span, &uri))
+                    .collect(),
+            ))
+        })
     }
 
     async fn document_highlight(
         &self,
         params: DocumentHighlightParams,
     ) -> Result<Option<Vec<DocumentHighlight>>> {
-        let position = params.text_document_position_params;
-        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
-            return Ok(None);
-        };
-        let root = snapshot.analysis.root;
-        let offset = snapshot.root_offset(position.position);
-        let spans = raykit_ide::references(&snapshot.analysis, root, offset, true);
-        Ok(Some(
-            spans
-                .into_iter()
-                .filter(|span| span.file == root)
-                .map(|span| DocumentHighlight {
-                    range: snapshot.range(span),
-                    kind: None,
-                })
-                .collect(),
-        ))
+        guarded("document_highlight", || {
+            let position = params.text_document_position_params;
+            let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+                return Ok(None);
+            };
+            let root = snapshot.analysis.root;
+            let offset = snapshot.root_offset(position.position);
+            let spans = raykit_ide::references(&snapshot.analysis, root, offset, true);
+            Ok(Some(
+                spans
+                    .into_iter()
+                    .filter(|span| span.file == root)
+                    .map(|span| DocumentHighlight {
+                        range: snapshot.range(span),
+                        kind: None,
+                    })
+                    .collect(),
+            ))
+        })
     }
 
     async fn document_symbol(
         &self,
         params: DocumentSymbolParams,
     ) -> Result<Option<DocumentSymbolResponse>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(None);
-        };
-        let symbols = raykit_ide::document_symbols(&snapshot.analysis);
-        Ok(Some(DocumentSymbolResponse::Nested(
-            symbols
-                .iter()
-                .map(|symbol| document_symbol(&snapshot, symbol))
-                .collect(),
-        )))
+        guarded("document_symbol", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(None);
+            };
+            let symbols = raykit_ide::document_symbols(&snapshot.analysis);
+            Ok(Some(DocumentSymbolResponse::Nested(
+                symbols
+                    .iter()
+                    .map(|symbol| document_symbol(&snapshot, symbol))
+                    .collect(),
+            )))
+        })
     }
 
     async fn completion(&self, params: CompletionParams) -> Result<Option<CompletionResponse>> {
-        let position = params.text_document_position;
-        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
-            return Ok(None);
-        };
-        let offset = snapshot.root_offset(position.position);
-        let items = raykit_ide::completions(&snapshot.analysis, snapshot.analysis.root, offset);
-        Ok(Some(CompletionResponse::Array(
-            items.into_iter().map(completion_item).collect(),
-        )))
+        guarded("completion", || {
+            let position = params.text_document_position;
+            let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+                return Ok(None);
+            };
+            let offset = snapshot.root_offset(position.position);
+            let items = raykit_ide::completions(&snapshot.analysis, snapshot.analysis.root, offset);
+            Ok(Some(CompletionResponse::Array(
+                items.into_iter().map(completion_item).collect(),
+            )))
+        })
     }
 
     async fn signature_help(&self, params: SignatureHelpParams) -> Result<Option<SignatureHelp>> {
-        let position = params.text_document_position_params;
-        let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
-            return Ok(None);
-        };
-        let offset = snapshot.root_offset(position.position);
-        let Some(signature) =
-            raykit_ide::signature_help(&snapshot.analysis, snapshot.analysis.root, offset)
-        else {
-            return Ok(None);
-        };
-        let parameters = signature
-            .params()
-            .into_iter()
-            .map(|param| ParameterInformation {
-                label: ParameterLabel::Simple(param.name.to_owned()),
-                documentation: None,
-            })
-            .collect();
-        Ok(Some(SignatureHelp {
-            signatures: vec![SignatureInformation {
-                label: signature.keyword.synopsis.to_owned(),
-                documentation: Some(Documentation::String(signature.keyword.summary.to_owned())),
-                parameters: Some(parameters),
+        guarded("signature_help", || {
+            let position = params.text_document_position_params;
+            let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
+                return Ok(None);
+            };
+            let offset = snapshot.root_offset(position.position);
+            let Some(signature) =
+                raykit_ide::signature_help(&snapshot.analysis, snapshot.analysis.root, offset)
+            else {
+                return Ok(None);
+            };
+            let parameters = signature
+                .params()
+                .into_iter()
+                .map(|param| ParameterInformation {
+                    label: ParameterLabel::Simple(param.name.to_owned()),
+                    documentation: None,
+                })
+                .collect();
+            Ok(Some(SignatureHelp {
+                signatures: vec![SignatureInformation {
+                    label: signature.keyword.synopsis.to_owned(),
+                    documentation: Some(Documentation::String(
+                        signature.keyword.summary.to_owned(),
+                    )),
+                    parameters: Some(parameters),
+                    active_parameter: signature.active.map(|i| i as u32),
+                }],
+                active_signature: Some(0),
                 active_parameter: signature.active.map(|i| i as u32),
-            }],
-            active_signature: Some(0),
-            active_parameter: signature.active.map(|i| i as u32),
-        }))
+            }))
+        })
     }
 
     async fn inlay_hint(&self, params: InlayHintParams) -> Result<Option<Vec<InlayHint>>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(None);
-        };
-        let root = snapshot.analysis.root;
-        let span = Span::new(
-            root,
-            snapshot.root_offset(params.range.start),
-            snapshot.root_offset(params.range.end),
-        );
-        let file = snapshot.analysis.db.get(root);
-        let hints = raykit_ide::inlay_hints(&snapshot.analysis, root, span)
-            .into_iter()
-            .map(|hint| InlayHint {
-                position: convert::position(file, hint.offset, snapshot.encoding),
-                label: InlayHintLabel::String(hint.label),
-                kind: Some(match hint.kind {
-                    InlayKind::Parameter => InlayHintKind::PARAMETER,
-                    InlayKind::Value => InlayHintKind::TYPE,
-                }),
-                text_edits: None,
-                tooltip: None,
-                padding_left: None,
-                padding_right: Some(hint.kind == InlayKind::Parameter),
-                data: None,
-            })
-            .collect();
-        Ok(Some(hints))
+        guarded("inlay_hint", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(None);
+            };
+            let root = snapshot.analysis.root;
+            let span = Span::new(
+                root,
+                snapshot.root_offset(params.range.start),
+                snapshot.root_offset(params.range.end),
+            );
+            let file = snapshot.analysis.db.get(root);
+            let hints = raykit_ide::inlay_hints(&snapshot.analysis, root, span)
+                .into_iter()
+                .map(|hint| InlayHint {
+                    position: convert::position(file, hint.offset, snapshot.encoding),
+                    label: InlayHintLabel::String(hint.label),
+                    kind: Some(match hint.kind {
+                        InlayKind::Parameter => InlayHintKind::PARAMETER,
+                        InlayKind::Value => InlayHintKind::TYPE,
+                    }),
+                    text_edits: None,
+                    tooltip: None,
+                    padding_left: None,
+                    padding_right: Some(hint.kind == InlayKind::Parameter),
+                    data: None,
+                })
+                .collect();
+            Ok(Some(hints))
+        })
     }
 
     async fn prepare_rename(
         &self,
         params: TextDocumentPositionParams,
     ) -> Result<Option<PrepareRenameResponse>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(None);
-        };
-        let offset = snapshot.root_offset(params.position);
-        match raykit_ide::prepare_rename(&snapshot.analysis, snapshot.analysis.root, offset) {
-            Ok(span) => Ok(Some(PrepareRenameResponse::Range(snapshot.range(span)))),
-            Err(reason) => Err(jsonrpc::Error::invalid_params(reason)),
-        }
+        guarded("prepare_rename", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(None);
+            };
+            let offset = snapshot.root_offset(params.position);
+            match raykit_ide::prepare_rename(&snapshot.analysis, snapshot.analysis.root, offset) {
+                Ok(span) => Ok(Some(PrepareRenameResponse::Range(snapshot.range(span)))),
+                Err(reason) => Err(jsonrpc::Error::invalid_params(reason)),
+            }
+        })
     }
 
     async fn rename(&self, params: RenameParams) -> Result<Option<WorkspaceEdit>> {
-        if let Some(reason) = raykit_ide::invalid_new_name(&params.new_name) {
-            return Err(jsonrpc::Error::invalid_params(reason));
-        }
-        let position = params.text_document_position;
-        let uri = position.text_document.uri;
-        let Some(snapshot) = self.snapshot(&uri) else {
-            return Ok(None);
-        };
-        let offset = snapshot.root_offset(position.position);
-        let spans = raykit_ide::rename(&snapshot.analysis, snapshot.analysis.root, offset)
-            .map_err(jsonrpc::Error::invalid_params)?;
-        let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
-        for span in spans {
-            if let Some(location) = snapshot.location(span, &uri) {
-                changes
-                    .entry(location.uri)
-                    .or_default()
-                    .push(TextEdit::new(location.range, params.new_name.clone()));
+        guarded("rename", || {
+            if let Some(reason) = raykit_ide::invalid_new_name(&params.new_name) {
+                return Err(jsonrpc::Error::invalid_params(reason));
             }
-        }
-        Ok(Some(WorkspaceEdit::new(changes)))
+            let position = params.text_document_position;
+            let uri = position.text_document.uri;
+            let Some(snapshot) = self.snapshot(&uri) else {
+                return Ok(None);
+            };
+            let offset = snapshot.root_offset(position.position);
+            let spans = raykit_ide::rename(&snapshot.analysis, snapshot.analysis.root, offset)
+                .map_err(jsonrpc::Error::invalid_params)?;
+            let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
+            for span in spans {
+                if let Some(location) = snapshot.location(span, &uri) {
+                    changes
+                        .entry(location.uri)
+                        .or_default()
+                        .push(TextEdit::new(location.range, params.new_name.clone()));
+                }
+            }
+            Ok(Some(WorkspaceEdit::new(changes)))
+        })
     }
 
     async fn folding_range(&self, params: FoldingRangeParams) -> Result<Option<Vec<FoldingRange>>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(None);
-        };
-        let folds = raykit_ide::folding_ranges(&snapshot.analysis)
-            .into_iter()
-            .map(|fold| {
-                let range = snapshot.range(fold.span);
-                FoldingRange {
-                    start_line: range.start.line,
-                    end_line: range.end.line,
-                    kind: Some(match fold.kind {
-                        raykit_ide::FoldKind::Region => FoldingRangeKind::Region,
-                        raykit_ide::FoldKind::Comment => FoldingRangeKind::Comment,
-                    }),
-                    ..FoldingRange::default()
-                }
-            })
-            .collect();
-        Ok(Some(folds))
+        guarded("folding_range", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(None);
+            };
+            let folds = raykit_ide::folding_ranges(&snapshot.analysis)
+                .into_iter()
+                .map(|fold| {
+                    let range = snapshot.range(fold.span);
+                    FoldingRange {
+                        start_line: range.start.line,
+                        end_line: range.end.line,
+                        kind: Some(match fold.kind {
+                            raykit_ide::FoldKind::Region => FoldingRangeKind::Region,
+                            raykit_ide::FoldKind::Comment => FoldingRangeKind::Comment,
+                        }),
+                        ..FoldingRange::default()
+                    }
+                })
+                .collect();
+            Ok(Some(folds))
+        })
     }
 
     async fn selection_range(
         &self,
         params: SelectionRangeParams,
     ) -> Result<Option<Vec<SelectionRange>>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(None);
-        };
-        let root = snapshot.analysis.root;
-        let ranges = params
-            .positions
-            .into_iter()
-            .map(|position| {
-                let offset = snapshot.root_offset(position);
-                let spans = raykit_ide::selection_ranges(&snapshot.analysis, root, offset);
-                // Built outermost first, so each range can own its parent.
-                spans
-                    .into_iter()
-                    .rev()
-                    .fold(None, |parent: Option<SelectionRange>, span| {
-                        Some(SelectionRange {
-                            range: snapshot.range(span),
-                            parent: parent.map(Box::new),
+        guarded("selection_range", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(None);
+            };
+            let root = snapshot.analysis.root;
+            let ranges = params
+                .positions
+                .into_iter()
+                .map(|position| {
+                    let offset = snapshot.root_offset(position);
+                    let spans = raykit_ide::selection_ranges(&snapshot.analysis, root, offset);
+                    // Built outermost first, so each range can own its parent.
+                    spans
+                        .into_iter()
+                        .rev()
+                        .fold(None, |parent: Option<SelectionRange>, span| {
+                            Some(SelectionRange {
+                                range: snapshot.range(span),
+                                parent: parent.map(Box::new),
+                            })
                         })
-                    })
-            })
-            .map(|range| {
-                range.unwrap_or(SelectionRange {
-                    range: Range::default(),
-                    parent: None,
                 })
-            })
-            .collect();
-        Ok(Some(ranges))
+                .map(|range| {
+                    range.unwrap_or(SelectionRange {
+                        range: Range::default(),
+                        parent: None,
+                    })
+                })
+                .collect();
+            Ok(Some(ranges))
+        })
     }
 
     async fn document_link(&self, params: DocumentLinkParams) -> Result<Option<Vec<DocumentLink>>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(None);
-        };
-        let links = raykit_ide::document_links(&snapshot.analysis)
-            .into_iter()
-            .filter_map(|link| {
-                Some(DocumentLink {
-                    range: snapshot.range(link.span),
-                    target: Some(Uri::from_file_path(&link.target)?),
-                    tooltip: Some(link.target.display().to_string()),
-                    data: None,
+        guarded("document_link", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(None);
+            };
+            let links = raykit_ide::document_links(&snapshot.analysis)
+                .into_iter()
+                .filter_map(|link| {
+                    Some(DocumentLink {
+                        range: snapshot.range(link.span),
+                        target: Some(Uri::from_file_path(&link.target)?),
+                        tooltip: Some(link.target.display().to_string()),
+                        data: None,
+                    })
                 })
-            })
-            .collect();
-        Ok(Some(links))
+                .collect();
+            Ok(Some(links))
+        })
     }
 
     async fn document_color(&self, params: DocumentColorParams) -> Result<Vec<ColorInformation>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(Vec::new());
-        };
-        let colors = raykit_ide::document_colors(&snapshot.analysis)
-            .into_iter()
-            .map(|swatch| {
-                let [red, green, blue] = swatch.rgb.map(|c| c.clamp(0.0, 1.0) as f32);
-                ColorInformation {
-                    range: snapshot.range(swatch.span),
-                    color: Color {
-                        red,
-                        green,
-                        blue,
-                        alpha: 1.0,
-                    },
-                }
-            })
-            .collect();
-        Ok(colors)
+        guarded("document_color", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(Vec::new());
+            };
+            let colors = raykit_ide::document_colors(&snapshot.analysis)
+                .into_iter()
+                .map(|swatch| {
+                    let [red, green, blue] = swatch.rgb.map(|c| c.clamp(0.0, 1.0) as f32);
+                    ColorInformation {
+                        range: snapshot.range(swatch.span),
+                        color: Color {
+                            red,
+                            green,
+                            blue,
+                            alpha: 1.0,
+                        },
+                    }
+                })
+                .collect();
+            Ok(colors)
+        })
     }
 
     async fn color_presentation(
         &self,
         params: ColorPresentationParams,
     ) -> Result<Vec<ColorPresentation>> {
-        let color = params.color;
-        let text = raykit_ide::color_text([color.red, color.green, color.blue].map(f64::from));
-        Ok(vec![ColorPresentation {
-            label: text.clone(),
-            text_edit: Some(TextEdit::new(params.range, text)),
-            additional_text_edits: None,
-        }])
+        guarded("color_presentation", || {
+            let color = params.color;
+            let text = raykit_ide::color_text([color.red, color.green, color.blue].map(f64::from));
+            Ok(vec![ColorPresentation {
+                label: text.clone(),
+                text_edit: Some(TextEdit::new(params.range, text)),
+                additional_text_edits: None,
+            }])
+        })
     }
 
     async fn code_action(&self, params: CodeActionParams) -> Result<Option<CodeActionResponse>> {
-        let uri = params.text_document.uri;
-        let Some(snapshot) = self.snapshot(&uri) else {
-            return Ok(None);
-        };
-        let root = snapshot.analysis.root;
-        let start = snapshot.root_offset(params.range.start);
-        let end = snapshot.root_offset(params.range.end);
-        let mut actions = Vec::new();
-        for diagnostic in snapshot.analysis.diagnostics() {
-            let span = diagnostic.span;
-            if span.file != root || span.end < start || span.start > end {
-                continue;
-            }
-            for fix in &diagnostic.fixes {
-                let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
-                for edit in &fix.edits {
-                    if let Some(location) = snapshot.location(edit.span, &uri) {
-                        changes
-                            .entry(location.uri)
-                            .or_default()
-                            .push(TextEdit::new(location.range, edit.replacement.clone()));
-                    }
+        guarded("code_action", || {
+            let uri = params.text_document.uri;
+            let Some(snapshot) = self.snapshot(&uri) else {
+                return Ok(None);
+            };
+            let root = snapshot.analysis.root;
+            let start = snapshot.root_offset(params.range.start);
+            let end = snapshot.root_offset(params.range.end);
+            let mut actions = Vec::new();
+            for diagnostic in snapshot.analysis.diagnostics() {
+                let span = diagnostic.span;
+                if span.file != root || span.end < start || span.start > end {
+                    continue;
                 }
-                actions.push(CodeActionOrCommand::CodeAction(CodeAction {
-                    title: fix.title.clone(),
-                    kind: Some(CodeActionKind::QUICKFIX),
-                    diagnostics: Some(vec![convert::diagnostic(
-                        &snapshot.analysis,
-                        diagnostic,
-                        &uri,
-                        snapshot.encoding,
-                    )]),
-                    edit: Some(WorkspaceEdit::new(changes)),
-                    is_preferred: Some(fix.safe),
-                    ..CodeAction::default()
-                }));
+                for fix in &diagnostic.fixes {
+                    let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
+                    for edit in &fix.edits {
+                        if let Some(location) = snapshot.location(edit.span, &uri) {
+                            changes
+                                .entry(location.uri)
+                                .or_default()
+                                .push(TextEdit::new(location.range, edit.replacement.clone()));
+                        }
+                    }
+                    actions.push(CodeActionOrCommand::CodeAction(CodeAction {
+                        title: fix.title.clone(),
+                        kind: Some(CodeActionKind::QUICKFIX),
+                        diagnostics: Some(vec![convert::diagnostic(
+                            &snapshot.analysis,
+                            diagnostic,
+                            &uri,
+                            snapshot.encoding,
+                        )]),
+                        edit: Some(WorkspaceEdit::new(changes)),
+                        is_preferred: Some(fix.safe),
+                        ..CodeAction::default()
+                    }));
+                }
             }
-        }
-        Ok(Some(actions))
+            Ok(Some(actions))
+        })
     }
 
     async fn symbol(
         &self,
         params: WorkspaceSymbolParams,
     ) -> Result<Option<WorkspaceSymbolResponse>> {
-        let query = params.query.to_lowercase();
-        let open: Vec<(Uri, Arc<Analysis>)> = {
-            let state = self.state();
-            state
-                .documents
-                .iter()
-                .filter_map(|(uri, document)| Some((uri.clone(), document.analysis.clone()?)))
-                .collect()
-        };
-        let encoding = self.state().encoding;
-        let mut found = Vec::new();
-        for (uri, analysis) in open {
-            let snapshot = Snapshot { analysis, encoding };
-            let mut stack = raykit_ide::document_symbols(&snapshot.analysis);
-            while let Some(symbol) = stack.pop() {
-                if symbol.name.to_lowercase().contains(&query) {
-                    #[allow(deprecated, reason = "the protocol requires the field to be present")]
-                    found.push(SymbolInformation {
-                        name: symbol.name.clone(),
-                        kind: symbol_kind(symbol.kind),
-                        tags: None,
-                        deprecated: None,
-                        location: Location::new(uri.clone(), snapshot.range(symbol.selection)),
-                        container_name: None,
-                    });
+        guarded("symbol", || {
+            let query = params.query.to_lowercase();
+            let open: Vec<(Uri, Arc<Analysis>)> = {
+                let state = self.state();
+                state
+                    .documents
+                    .iter()
+                    .filter_map(|(uri, document)| Some((uri.clone(), document.analysis.clone()?)))
+                    .collect()
+            };
+            let encoding = self.state().encoding;
+            let mut found = Vec::new();
+            for (uri, analysis) in open {
+                let snapshot = Snapshot { analysis, encoding };
+                let mut stack = raykit_ide::document_symbols(&snapshot.analysis);
+                while let Some(symbol) = stack.pop() {
+                    if symbol.name.to_lowercase().contains(&query) {
+                        #[allow(
+                            deprecated,
+                            reason = "the protocol requires the field to be present"
+                        )]
+                        found.push(SymbolInformation {
+                            name: symbol.name.clone(),
+                            kind: symbol_kind(symbol.kind),
+                            tags: None,
+                            deprecated: None,
+                            location: Location::new(uri.clone(), snapshot.range(symbol.selection)),
+                            container_name: None,
+                        });
+                    }
+                    stack.extend(symbol.children);
                 }
-                stack.extend(symbol.children);
             }
-        }
-        Ok(Some(WorkspaceSymbolResponse::Flat(found)))
+            Ok(Some(WorkspaceSymbolResponse::Flat(found)))
+        })
     }
 
     async fn semantic_tokens_full(
         &self,
         params: SemanticTokensParams,
     ) -> Result<Option<SemanticTokensResult>> {
-        let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
-            return Ok(None);
-        };
-        Ok(Some(SemanticTokensResult::Tokens(SemanticTokens {
-            result_id: None,
-            data: encode_semantic_tokens(&snapshot),
-        })))
+        guarded("semantic_tokens_full", || {
+            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+                return Ok(None);
+            };
+            Ok(Some(SemanticTokensResult::Tokens(SemanticTokens {
+                result_id: None,
+                data: encode_semantic_tokens(&snapshot),
+            })))
+        })
     }
 }
