@@ -485,3 +485,36 @@ fn failures_are_protocol_errors_and_the_server_goes_on() {
     assert!(symbols["result"].is_array(), "{symbols}");
     server.stop();
 }
+
+#[test]
+fn formatting_applies_the_formatters_output() {
+    let text = "surface red ambient .1 0 0 diffuse .8 .1 .1\nlist sphere red 1 0 0 0 end\n";
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, text);
+    server.diagnostics(URI, 1);
+    let edits = server.request(
+        "textDocument/formatting",
+        json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": false}}),
+    );
+    let edits = edits["result"].as_array().unwrap();
+    assert_eq!(edits.len(), 1);
+    let expected = raykit_fmt::format(text, &raykit_fmt::FormatOptions::default());
+    assert_ne!(expected, text);
+    assert_eq!(edits[0]["newText"], expected.as_str());
+    assert_eq!(edits[0]["range"]["start"], position(0, 0));
+    assert_eq!(edits[0]["range"]["end"], position(2, 0));
+
+    let ranged = server.request(
+        "textDocument/rangeFormatting",
+        json!({"textDocument": {"uri": URI}, "range": {"start": position(1, 0), "end": position(1, 4)},
+               "options": {"tabSize": 4, "insertSpaces": false}}),
+    );
+    let ranged = ranged["result"].as_array().unwrap();
+    assert_eq!(ranged.len(), 1);
+    // From the end of the surface (the space before the list) on: the
+    // surface itself is left alone.
+    assert_eq!(ranged[0]["range"]["start"], position(0, 43), "{ranged:?}");
+    assert_eq!(ranged[0]["newText"], "\nlist\n\tsphere red 1 0 0 0\nend");
+    server.stop();
+}

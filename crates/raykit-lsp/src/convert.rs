@@ -20,9 +20,13 @@ pub fn offset(file: &SourceFile, position: lsp::Position, encoding: Encoding) ->
 }
 
 pub fn range(file: &SourceFile, span: Span, encoding: Encoding) -> lsp::Range {
+    offsets_range(file, span.start, span.end, encoding)
+}
+
+pub fn offsets_range(file: &SourceFile, start: u32, end: u32, encoding: Encoding) -> lsp::Range {
     lsp::Range::new(
-        position(file, span.start, encoding),
-        position(file, span.end, encoding),
+        position(file, start, encoding),
+        position(file, end, encoding),
     )
 }
 

@@ -1,4 +1,5 @@
 use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use raykit_analysis::{analyze, Analysis, AnalysisOptions, DiskLoader};
@@ -109,6 +110,58 @@ impl Backend {
         })
     }
 
+    /// The edits that format a document (or the items in `range`), from its
+    /// current text: formatting must never apply to text the user has
+    /// changed since the last analysis.
+    fn format_document(&self, uri: &Uri, range: Option<Range>) -> Result<Option<Vec<TextEdit>>> {
+        let (text, encoding) = {
+            let state = self.state();
+            let Some(document) = state.documents.get(uri) else {
+                return Ok(None);
+            };
+            (document.text.clone(), state.encoding)
+        };
+        guarded("formatting", || {
+            let path = uri.to_file_path().map(|p| p.into_owned());
+            let config = project_config(path.as_deref());
+            let options = raykit_fmt::FormatOptions::from_config(&config.config.format);
+            let errors = raykit_fmt::syntax_error_offsets(
+                &text,
+                path.as_deref(),
+                &analysis_options(path.as_deref()).preprocess,
+                &DiskLoader,
+            );
+            let file = raykit_span::SourceFile::from_text("formatted", None, text.as_str());
+            let edit = match range {
+                None => {
+                    let formatted = raykit_fmt::format_source(&text, &errors, &options);
+                    (formatted != text).then(|| raykit_fmt::TextEdit {
+                        range: 0..text.len(),
+                        new_text: formatted,
+                    })
+                }
+                Some(range) => {
+                    let start = convert::offset(&file, range.start, encoding) as usize;
+                    let end = convert::offset(&file, range.end, encoding) as usize;
+                    raykit_fmt::format_range(&text, &errors, start..end, &options)
+                }
+            };
+            Ok(Some(
+                edit.map(|edit| {
+                    let range = convert::offsets_range(
+                        &file,
+                        edit.range.start as u32,
+                        edit.range.end as u32,
+                        encoding,
+                    );
+                    TextEdit::new(range, edit.new_text)
+                })
+                .into_iter()
+                .collect(),
+            ))
+        })
+    }
+
     fn snapshot(&self, uri: &Uri) -> Option<Snapshot> {
         let state = self.state();
         let analysis = state.documents.get(uri)?.analysis.clone()?;
@@ -175,6 +228,31 @@ impl Backend {
             }
         }
     }
+}
+
+/// The settings of the `raykit.toml` above a document; the defaults for an
+/// unsaved buffer or a file with none (or a broken one: the CLI reports
+/// that, the editor keeps working).
+fn project_config(path: Option<&Path>) -> raykit_config::LoadedConfig {
+    path.and_then(|path| raykit_config::load_for(path).ok())
+        .unwrap_or_default()
+}
+
+fn analysis_options(path: Option<&Path>) -> AnalysisOptions {
+    let config = project_config(path);
+    let mut options = AnalysisOptions::default();
+    options.preprocess.include_dirs = config.include_dirs();
+    options.preprocess.defines = config
+        .config
+        .preprocessor
+        .defines
+        .iter()
+        .map(|define| match define.split_once('=') {
+            Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
+            None => (define.clone(), None),
+        })
+        .collect();
+    options
 }
 
 /// Runs a request's work so that a panic in it becomes an error response
@@ -357,6 +435,8 @@ impl LanguageServer for Backend {
                 color_provider: Some(ColorProviderCapability::Simple(true)),
                 code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
                 workspace_symbol_provider: Some(OneOf::Left(true)),
+                document_formatting_provider: Some(OneOf::Left(true)),
+                document_range_formatting_provider: Some(OneOf::Left(true)),
                 semantic_tokens_provider: Some(
                     SemanticTokensServerCapabilities::SemanticTokensOptions(
                         SemanticTokensOptions {
@@ -849,6 +929,17 @@ impl LanguageServer for Backend {
             }
             Ok(Some(WorkspaceSymbolResponse::Flat(found)))
         })
+    }
+
+    async fn formatting(&self, params: DocumentFormattingParams) -> Result<Option<Vec<TextEdit>>> {
+        self.format_document(&params.text_document.uri, None)
+    }
+
+    async fn range_formatting(
+        &self,
+        params: DocumentRangeFormattingParams,
+    ) -> Result<Option<Vec<TextEdit>>> {
+        self.format_document(&params.text_document.uri, Some(params.range))
     }
 
     async fn semantic_tokens_full(
