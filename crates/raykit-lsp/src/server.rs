@@ -135,7 +135,7 @@ impl Backend {
             let edit = match range {
                 None => {
                     let formatted = raykit_fmt::format_source(&text, &errors, &options);
-                    (formatted != text).then(|| raykit_fmt::TextEdit {
+                    (formatted != text).then_some(raykit_fmt::TextEdit {
                         range: 0..text.len(),
                         new_text: formatted,
                     })
