@@ -1,14 +1,219 @@
-//! `raykit fmt`. Formatting land with their issue; until then the command
-//! says so and exits with 2.
+//! `raykit fmt`: format scene files in place, check that they are
+//! formatted, or show the diff. The style and its guarantees are
+//! raykit-fmt's; this is files, options and exit codes.
 
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
+use raykit_analysis::{DiskLoader, PreprocessOptions};
+use raykit_config::{ConfigError, LoadedConfig};
+use raykit_fmt::{format_file, FormatOptions};
+use raykit_span::SourceFile;
 
 #[derive(Args)]
-pub struct FmtArgs {}
+pub struct FmtArgs {
+    /// Scene files or folders (searched for `.ray` files); `-` formats
+    /// standard input to standard output. Default: the current folder.
+    pub paths: Vec<PathBuf>,
+    /// Write nothing: list the files that would change, exit with 1 if any.
+    #[arg(long)]
+    pub check: bool,
+    /// Write nothing: print a unified diff of what would change.
+    #[arg(long)]
+    pub diff: bool,
+}
 
-pub fn run(_args: &FmtArgs) -> ExitCode {
-    eprintln!("error: `raykit fmt` is not available yet");
-    ExitCode::from(2)
+/// Exit codes: 0 all formatted (or written), 1 `--check`/`--diff` found a
+/// file to change, 2 a file could not be read or written.
+const EXIT_WOULD_CHANGE: u8 = 1;
+const EXIT_TROUBLE: u8 = 2;
+
+/// What became of one file.
+enum Outcome {
+    Unchanged,
+    Changed,
+}
+
+pub fn run(args: &FmtArgs) -> ExitCode {
+    let paths = if args.paths.is_empty() {
+        vec![PathBuf::from(".")]
+    } else {
+        args.paths.clone()
+    };
+    let mut changed = 0usize;
+    let mut trouble = false;
+    for path in paths {
+        let files = if path.is_dir() {
+            scenes_under(&path)
+        } else {
+            vec![path]
+        };
+        for file in files {
+            match format_one(&file, args) {
+                Ok(Outcome::Changed) => changed += 1,
+                Ok(Outcome::Unchanged) => {}
+                Err(message) => {
+                    eprintln!("error: {message}");
+                    trouble = true;
+                }
+            }
+        }
+    }
+    let dry_run = args.check || args.diff;
+    if trouble {
+        ExitCode::from(EXIT_TROUBLE)
+    } else if dry_run && changed > 0 {
+        ExitCode::from(EXIT_WOULD_CHANGE)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// The `.ray` files under `dir`, in name order, hidden folders skipped.
+fn scenes_under(dir: &Path) -> Vec<PathBuf> {
+    let mut found: Vec<PathBuf> = walkdir::WalkDir::new(dir)
+        .sort_by_file_name()
+        .into_iter()
+        .filter_entry(|entry| {
+            entry.depth() == 0 || !entry.file_name().to_string_lossy().starts_with('.')
+        })
+        .filter_map(Result::ok)
+        .filter(|entry| entry.file_type().is_file())
+        .map(walkdir::DirEntry::into_path)
+        .filter(|path| path.extension().is_some_and(|ext| ext == "ray"))
+        .collect();
+    found.sort();
+    found
+}
+
+fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
+    let from_stdin = path.as_os_str() == "-";
+    let (name, bytes, located_at) = if from_stdin {
+        let mut bytes = Vec::new();
+        std::io::stdin()
+            .read_to_end(&mut bytes)
+            .map_err(|err| format!("cannot read standard input: {err}"))?;
+        let cwd = std::env::current_dir().map_err(|err| format!("no current folder: {err}"))?;
+        ("<stdin>".to_owned(), bytes, cwd.join("<stdin>"))
+    } else {
+        let bytes =
+            std::fs::read(path).map_err(|err| format!("cannot read {}: {err}", path.display()))?;
+        (path.display().to_string(), bytes, path.to_path_buf())
+    };
+    let config = config_for(&located_at)?;
+    let source = SourceFile::from_bytes(name.as_str(), Some(located_at.clone()), bytes);
+    let preprocess = PreprocessOptions {
+        defines: config
+            .config
+            .preprocessor
+            .defines
+            .iter()
+            .map(|define| match define.split_once('=') {
+                Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
+                None => (define.clone(), None),
+            })
+            .collect(),
+        include_dirs: config.include_dirs(),
+        ..PreprocessOptions::default()
+    };
+    let options = FormatOptions::from_config(&config.config.format);
+    let formatted = format_file(
+        &source.text,
+        Some(&located_at),
+        &preprocess,
+        &DiskLoader,
+        &options,
+    );
+    let original = source.original_bytes();
+    let formatted_bytes = with_invalid_bytes(&formatted, &source);
+    let changed = formatted_bytes != original;
+    if args.diff && changed {
+        print_diff(&name, &source.text, &formatted);
+    }
+    if args.check && changed {
+        println!("{name}");
+    }
+    if !args.check && !args.diff {
+        if from_stdin {
+            std::io::stdout()
+                .write_all(&formatted_bytes)
+                .map_err(|err| format!("cannot write standard output: {err}"))?;
+        } else if changed {
+            write_atomically(path, &formatted_bytes)
+                .map_err(|err| format!("cannot write {}: {err}", path.display()))?;
+        }
+    }
+    Ok(if changed {
+        Outcome::Changed
+    } else {
+        Outcome::Unchanged
+    })
+}
+
+fn config_for(scene: &Path) -> Result<LoadedConfig, String> {
+    raykit_config::load_for(scene).map_err(|err| match err {
+        ConfigError::Unreadable { path, error } => {
+            format!("cannot read {}: {error}", path.display())
+        }
+        ConfigError::Invalid { db, diagnostic } => {
+            raykit_diagnostics::render(&db, &diagnostic, false)
+        }
+    })
+}
+
+/// The formatted text with the file's invalid UTF-8 bytes put back. Each
+/// was read as one `?`; the formatter moves only whitespace, so the `?`s
+/// of the output are those of the input, in the same order.
+fn with_invalid_bytes(formatted: &str, source: &SourceFile) -> Vec<u8> {
+    let mut bytes = formatted.as_bytes().to_vec();
+    if source.invalid_bytes.is_empty() {
+        return bytes;
+    }
+    let mut invalid = source.invalid_bytes.iter().peekable();
+    let input_marks = source
+        .text
+        .bytes()
+        .enumerate()
+        .filter(|&(_, byte)| byte == b'?')
+        .map(|(offset, _)| offset as u32);
+    let output_marks = formatted
+        .bytes()
+        .enumerate()
+        .filter(|&(_, byte)| byte == b'?')
+        .map(|(offset, _)| offset);
+    for (input, output) in input_marks.zip(output_marks) {
+        if let Some(bad) = invalid.next_if(|bad| bad.offset == input) {
+            bytes[output] = bad.byte;
+        }
+    }
+    bytes
+}
+
+fn print_diff(name: &str, before: &str, after: &str) {
+    let diff = similar::TextDiff::from_lines(before, after);
+    let unified = diff
+        .unified_diff()
+        .context_radius(3)
+        .header(name, name)
+        .to_string();
+    let stdout = std::io::stdout();
+    let _ = stdout.lock().write_all(unified.as_bytes());
+}
+
+/// Replaces the file at `path` (through a symlink: its target) with
+/// `bytes` by writing a temporary file beside it and renaming it over the
+/// original, so a failure at any point leaves the original untouched. The
+/// original's permissions are kept.
+fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let target = std::fs::canonicalize(path)?;
+    let dir = target.parent().unwrap_or_else(|| Path::new("."));
+    let permissions = std::fs::metadata(&target)?.permissions();
+    let mut temp = tempfile::NamedTempFile::new_in(dir)?;
+    temp.write_all(bytes)?;
+    temp.as_file().sync_all()?;
+    temp.as_file().set_permissions(permissions)?;
+    temp.persist(&target).map_err(|err| err.error)?;
+    Ok(())
 }
