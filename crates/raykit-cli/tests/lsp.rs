@@ -518,3 +518,30 @@ fn formatting_applies_the_formatters_output() {
     assert_eq!(ranged[0]["newText"], "\nlist\n\tsphere red 1 0 0 0\nend");
     server.stop();
 }
+
+#[test]
+fn semantic_token_deltas_carry_only_what_changed() {
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, "sphere 1 0 0 0\nbox 0 0 0 1 1 1\n");
+    server.diagnostics(URI, 1);
+    let full = server.request("textDocument/semanticTokens/full", json!({"textDocument": {"uri": URI}}));
+    let first_id = full["result"]["resultId"].as_str().unwrap().to_owned();
+    let before = full["result"]["data"].as_array().unwrap().len();
+    server.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 2},
+               "contentChanges": [{"range": {"start": position(2, 0), "end": position(2, 0)}, "text": "plane 0 0 0 0 0 1\n"}]}),
+    );
+    server.diagnostics(URI, 2);
+    let delta = server.request(
+        "textDocument/semanticTokens/full/delta",
+        json!({"textDocument": {"uri": URI}, "previousResultId": first_id}),
+    );
+    let edits = delta["result"]["edits"].as_array().unwrap();
+    assert_eq!(edits.len(), 1, "{delta}");
+    assert_eq!(edits[0]["start"], before, "appended after the old tokens");
+    assert_eq!(edits[0]["deleteCount"], 0);
+    assert_eq!(edits[0]["data"].as_array().unwrap().len(), 7 * 5, "plane and six numbers");
+    server.stop();
+}

@@ -25,6 +25,10 @@ struct Document {
 struct State {
     encoding: Encoding,
     documents: HashMap<Uri, Document>,
+    /// The semantic tokens last sent for each document, by result id, so
+    /// that a delta can be computed against them.
+    sent_tokens: HashMap<Uri, (String, Vec<SemanticToken>)>,
+    next_result_id: u64,
 }
 
 pub struct Backend {
@@ -83,6 +87,8 @@ impl Backend {
             state: Mutex::new(State {
                 encoding: Encoding::Utf16,
                 documents: HashMap::new(),
+                sent_tokens: HashMap::new(),
+                next_result_id: 0,
             }),
         }
     }
@@ -160,6 +166,16 @@ impl Backend {
                 .collect(),
             ))
         })
+    }
+
+    fn remember_tokens(&self, uri: &Uri, tokens: &[SemanticToken]) -> String {
+        let mut state = self.state();
+        state.next_result_id += 1;
+        let id = state.next_result_id.to_string();
+        state
+            .sent_tokens
+            .insert(uri.clone(), (id.clone(), tokens.to_vec()));
+        id
     }
 
     fn snapshot(&self, uri: &Uri) -> Option<Snapshot> {
@@ -355,6 +371,26 @@ fn document_symbol(snapshot: &Snapshot, symbol: &Symbol) -> DocumentSymbol {
     }
 }
 
+/// One edit turning `old` into `new`: the tokens between their common
+/// beginning and end. Offsets count integers, five to a token.
+fn token_edits(old: &[SemanticToken], new: &[SemanticToken]) -> Vec<SemanticTokensEdit> {
+    let prefix = old.iter().zip(new).take_while(|(a, b)| a == b).count();
+    let suffix = old[prefix..]
+        .iter()
+        .rev()
+        .zip(new[prefix..].iter().rev())
+        .take_while(|(a, b)| a == b)
+        .count();
+    if prefix == old.len() && prefix == new.len() {
+        return Vec::new();
+    }
+    vec![SemanticTokensEdit {
+        start: (prefix * 5) as u32,
+        delete_count: ((old.len() - prefix - suffix) * 5) as u32,
+        data: Some(new[prefix..new.len() - suffix].to_vec()),
+    }]
+}
+
 /// Delta-encodes tokens, splitting any that spans lines (a long comment).
 fn encode_semantic_tokens(snapshot: &Snapshot) -> Vec<SemanticToken> {
     let analysis = &snapshot.analysis;
@@ -444,7 +480,7 @@ impl LanguageServer for Backend {
                                 token_types: SEMANTIC_TYPES.to_vec(),
                                 token_modifiers: Vec::new(),
                             },
-                            full: Some(SemanticTokensFullOptions::Bool(true)),
+                            full: Some(SemanticTokensFullOptions::Delta { delta: Some(true) }),
                             ..SemanticTokensOptions::default()
                         },
                     ),
@@ -493,7 +529,11 @@ impl LanguageServer for Backend {
 
     async fn did_close(&self, params: DidCloseTextDocumentParams) {
         let uri = params.text_document.uri;
-        self.state().documents.remove(&uri);
+        {
+            let mut state = self.state();
+            state.documents.remove(&uri);
+            state.sent_tokens.remove(&uri);
+        }
         self.client.publish_diagnostics(uri, Vec::new(), None).await;
     }
 
@@ -946,14 +986,47 @@ impl LanguageServer for Backend {
         &self,
         params: SemanticTokensParams,
     ) -> Result<Option<SemanticTokensResult>> {
+        let uri = params.text_document.uri;
         guarded("semantic_tokens_full", || {
-            let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
+            let Some(snapshot) = self.snapshot(&uri) else {
                 return Ok(None);
             };
+            let data = encode_semantic_tokens(&snapshot);
+            let result_id = self.remember_tokens(&uri, &data);
             Ok(Some(SemanticTokensResult::Tokens(SemanticTokens {
-                result_id: None,
-                data: encode_semantic_tokens(&snapshot),
+                result_id: Some(result_id),
+                data,
             })))
+        })
+    }
+
+    async fn semantic_tokens_full_delta(
+        &self,
+        params: SemanticTokensDeltaParams,
+    ) -> Result<Option<SemanticTokensFullDeltaResult>> {
+        let uri = params.text_document.uri;
+        guarded("semantic_tokens_full_delta", || {
+            let Some(snapshot) = self.snapshot(&uri) else {
+                return Ok(None);
+            };
+            let data = encode_semantic_tokens(&snapshot);
+            let previous = self
+                .state()
+                .sent_tokens
+                .get(&uri)
+                .filter(|(id, _)| *id == params.previous_result_id)
+                .map(|(_, tokens)| tokens.clone());
+            let result_id = self.remember_tokens(&uri, &data);
+            Ok(Some(match previous {
+                Some(previous) => SemanticTokensFullDeltaResult::TokensDelta(SemanticTokensDelta {
+                    result_id: Some(result_id),
+                    edits: token_edits(&previous, &data),
+                }),
+                None => SemanticTokensFullDeltaResult::Tokens(SemanticTokens {
+                    result_id: Some(result_id),
+                    data,
+                }),
+            }))
         })
     }
 }
