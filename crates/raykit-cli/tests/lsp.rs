@@ -545,3 +545,31 @@ fn semantic_token_deltas_carry_only_what_changed() {
     assert_eq!(edits[0]["data"].as_array().unwrap().len(), 7 * 5, "plane and six numbers");
     server.stop();
 }
+
+#[test]
+fn the_newest_edit_wins_and_raykit_toml_is_read() {
+    let dir = std::env::temp_dir().join(format!("raykit-lsp-config-{}", std::process::id()));
+    let lib = dir.join("lib");
+    std::fs::create_dir_all(&lib).unwrap();
+    std::fs::write(dir.join("raykit.toml"), "[preprocessor]\ninclude-dirs = [\"lib\"]\ndefines = [\"R=2\"]\n").unwrap();
+    std::fs::write(lib.join("shapes.ray"), "#define BALL(r) sphere r 0 0 0\n").unwrap();
+    let scene = dir.join("scene.ray");
+    let uri = format!("file://{}", scene.display());
+
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(&uri, "#include <shapes.ray>\nBALL(R)\n");
+    assert_eq!(server.diagnostics(&uri, 1), Vec::<Value>::new(), "include dirs and defines from raykit.toml");
+
+    for version in 2..=30 {
+        let text = if version == 30 { "sphere 1 0 0\n".to_owned() } else { format!("sphere {version} 0 0 0\n") };
+        server.notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": uri, "version": version}, "contentChanges": [{"text": text}]}),
+        );
+    }
+    let last = server.diagnostics(&uri, 30);
+    assert_eq!(last.len(), 1, "the newest text is the one analysed: {last:?}");
+    server.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -20,6 +20,7 @@ struct Document {
     /// The newest finished analysis; requests are answered from it while
     /// a newer one runs.
     analysis: Option<Arc<Analysis>>,
+    analysing: bool,
 }
 
 struct State {
@@ -187,43 +188,68 @@ impl Backend {
         })
     }
 
-    async fn analyze_and_publish(&self, uri: Uri, version: i32, text: String) {
-        let path = uri.to_file_path().map(|path| path.into_owned());
-        let name = path
-            .as_ref()
-            .map(|path| path.display().to_string())
-            .unwrap_or_else(|| uri.as_str().to_owned());
-        let finished = tokio::task::spawn_blocking(move || {
-            analyze(
-                &name,
-                path,
-                text.into_bytes(),
-                &AnalysisOptions::default(),
-                &DiskLoader,
-            )
-        })
-        .await;
-        let analysis = match finished {
-            Ok(analysis) => Arc::new(analysis),
-            Err(failure) => {
-                self.client
-                    .log_message(
-                        MessageType::ERROR,
-                        format!("analysis of {} failed: {failure}", uri.as_str()),
-                    )
-                    .await;
-                return;
-            }
+    /// Analyses the document until its newest text is analysed. One
+    /// analysis runs per document at a time: edits that arrive meanwhile
+    /// only mark it stale, and the next round takes the newest text, so a
+    /// burst of typing on a large scene costs one analysis, not one per key.
+    async fn analyze_and_publish(&self, uri: Uri) {
+        let Some((mut version, mut text)) = self.start_analysis(&uri) else {
+            return;
         };
+        loop {
+            let path = uri.to_file_path().map(|path| path.into_owned());
+            let name = path
+                .as_ref()
+                .map(|path| path.display().to_string())
+                .unwrap_or_else(|| uri.as_str().to_owned());
+            let finished = tokio::task::spawn_blocking(move || {
+                let options = analysis_options(path.as_deref());
+                analyze(&name, path, text.into_bytes(), &options, &DiskLoader)
+            })
+            .await;
+            match finished {
+                Ok(analysis) => self.publish(&uri, version, Arc::new(analysis)).await,
+                Err(failure) => {
+                    let message = format!("analysis of {} failed: {failure}", uri.as_str());
+                    self.client.log_message(MessageType::ERROR, message).await;
+                }
+            }
+            match self.next_round(&uri, version) {
+                Some((newer, newer_text)) => (version, text) = (newer, newer_text),
+                None => return,
+            }
+        }
+    }
+
+    /// The document's version and text, unless an analysis of it runs.
+    fn start_analysis(&self, uri: &Uri) -> Option<(i32, String)> {
+        let mut state = self.state();
+        let document = state.documents.get_mut(uri)?;
+        if document.analysing {
+            return None;
+        }
+        document.analysing = true;
+        Some((document.version, document.text.clone()))
+    }
+
+    /// After analysing `version`: the newer text to analyse, if any.
+    fn next_round(&self, uri: &Uri, version: i32) -> Option<(i32, String)> {
+        let mut state = self.state();
+        let document = state.documents.get_mut(uri)?;
+        if document.version == version {
+            document.analysing = false;
+            return None;
+        }
+        Some((document.version, document.text.clone()))
+    }
+
+    async fn publish(&self, uri: &Uri, version: i32, analysis: Arc<Analysis>) {
         let encoding = {
             let mut state = self.state();
             let encoding = state.encoding;
-            match state.documents.get_mut(&uri) {
-                Some(document) if document.version == version => {
-                    document.analysis = Some(analysis.clone())
-                }
-                // A newer edit has started its own analysis.
-                _ => return,
+            match state.documents.get_mut(uri) {
+                Some(document) => document.analysis = Some(analysis.clone()),
+                None => return,
             }
             encoding
         };
@@ -233,10 +259,10 @@ impl Backend {
             by_file
                 .entry(diagnostic.span.file)
                 .or_default()
-                .push(convert::diagnostic(&analysis, diagnostic, &uri, encoding));
+                .push(convert::diagnostic(&analysis, diagnostic, uri, encoding));
         }
         for (file, diagnostics) in by_file {
-            if let Some(target) = convert::uri_of(&analysis, file, &uri) {
+            if let Some(target) = convert::uri_of(&analysis, file, uri) {
                 let version = (file == analysis.root).then_some(version);
                 self.client
                     .publish_diagnostics(target, diagnostics, version)
@@ -500,19 +526,18 @@ impl LanguageServer for Backend {
         self.state().documents.insert(
             document.uri.clone(),
             Document {
-                text: document.text.clone(),
+                text: document.text,
                 version: document.version,
                 analysis: None,
+                analysing: false,
             },
         );
-        self.analyze_and_publish(document.uri, document.version, document.text)
-            .await;
+        self.analyze_and_publish(document.uri).await;
     }
 
     async fn did_change(&self, params: DidChangeTextDocumentParams) {
         let uri = params.text_document.uri;
-        let version = params.text_document.version;
-        let text = {
+        {
             let mut state = self.state();
             let encoding = state.encoding;
             let Some(document) = state.documents.get_mut(&uri) else {
@@ -521,10 +546,9 @@ impl LanguageServer for Backend {
             for change in params.content_changes {
                 apply_change(&mut document.text, change, encoding);
             }
-            document.version = version;
-            document.text.clone()
-        };
-        self.analyze_and_publish(uri, version, text).await;
+            document.version = params.text_document.version;
+        }
+        self.analyze_and_publish(uri).await;
     }
 
     async fn did_close(&self, params: DidCloseTextDocumentParams) {
