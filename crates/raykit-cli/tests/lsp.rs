@@ -1,173 +1,18 @@
 //! The language server as an editor sees it: real JSON-RPC over the
 //! spawned binary's standard input and output.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
-use std::time::{Duration, Instant};
+#[path = "support/lsp_client.rs"]
+#[allow(
+    dead_code,
+    reason = "shared with the benchmark, which uses other parts"
+)]
+mod lsp_client;
 
+use std::io::Write;
+use std::time::Instant;
+
+use lsp_client::{position, Server, PATIENCE};
 use serde_json::{json, Value};
-
-const PATIENCE: Duration = Duration::from_secs(20);
-
-struct Server {
-    child: Child,
-    stdin: ChildStdin,
-    messages: Receiver<Value>,
-    next_id: i64,
-    /// Notifications read while waiting for something else.
-    pending: Vec<Value>,
-}
-
-fn read_message(reader: &mut impl BufRead) -> Option<Value> {
-    let mut length = None;
-    loop {
-        let mut line = String::new();
-        if reader.read_line(&mut line).ok()? == 0 {
-            return None;
-        }
-        let line = line.trim_end();
-        if line.is_empty() {
-            break;
-        }
-        if let Some(value) = line.strip_prefix("Content-Length: ") {
-            length = value.parse().ok();
-        }
-    }
-    let mut body = vec![0; length?];
-    reader.read_exact(&mut body).ok()?;
-    serde_json::from_slice(&body).ok()
-}
-
-impl Server {
-    fn start() -> Server {
-        Self::start_with(&[])
-    }
-
-    fn start_with(env: &[(&str, &str)]) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_raykit"))
-            .arg("lsp")
-            .envs(env.iter().copied())
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("raykit lsp starts");
-        let stdin = child.stdin.take().unwrap();
-        let mut stdout = BufReader::new(child.stdout.take().unwrap());
-        let (sender, messages) = channel();
-        std::thread::spawn(move || {
-            while let Some(message) = read_message(&mut stdout) {
-                if sender.send(message).is_err() {
-                    break;
-                }
-            }
-        });
-        Server {
-            child,
-            stdin,
-            messages,
-            next_id: 1,
-            pending: Vec::new(),
-        }
-    }
-
-    fn send(&mut self, message: Value) {
-        self.send_raw(&message.to_string());
-    }
-
-    fn send_raw(&mut self, body: &str) {
-        write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
-        self.stdin.flush().unwrap();
-    }
-
-    fn next(&mut self, deadline: Instant) -> Value {
-        let left = deadline.saturating_duration_since(Instant::now());
-        match self.messages.recv_timeout(left) {
-            Ok(message) => message,
-            Err(RecvTimeoutError::Timeout) => panic!("no message from the server in time"),
-            Err(RecvTimeoutError::Disconnected) => panic!("the server closed its output"),
-        }
-    }
-
-    fn request(&mut self, method: &str, params: Value) -> Value {
-        let id = self.next_id;
-        self.next_id += 1;
-        self.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
-        let deadline = Instant::now() + PATIENCE;
-        loop {
-            let message = self.next(deadline);
-            if message["id"] == json!(id) && message.get("method").is_none() {
-                return message;
-            }
-            self.pending.push(message);
-        }
-    }
-
-    fn notify(&mut self, method: &str, params: Value) {
-        self.send(json!({"jsonrpc": "2.0", "method": method, "params": params}));
-    }
-
-    /// The next `publishDiagnostics` for `uri` whose version is `version`.
-    fn diagnostics(&mut self, uri: &str, version: i64) -> Vec<Value> {
-        let wanted = |message: &Value| {
-            message["method"] == "textDocument/publishDiagnostics"
-                && message["params"]["uri"] == uri
-                && message["params"]["version"] == json!(version)
-        };
-        if let Some(i) = self.pending.iter().position(wanted) {
-            let message = self.pending.remove(i);
-            return message["params"]["diagnostics"].as_array().unwrap().clone();
-        }
-        let deadline = Instant::now() + PATIENCE;
-        loop {
-            let message = self.next(deadline);
-            if wanted(&message) {
-                return message["params"]["diagnostics"].as_array().unwrap().clone();
-            }
-            self.pending.push(message);
-        }
-    }
-
-    fn initialize(&mut self, encodings: &[&str]) -> Value {
-        let response = self.request(
-            "initialize",
-            json!({"processId": null, "rootUri": null, "capabilities": {"general": {"positionEncodings": encodings}}}),
-        );
-        self.notify("initialized", json!({}));
-        response
-    }
-
-    fn open(&mut self, uri: &str, text: &str) {
-        self.notify(
-            "textDocument/didOpen",
-            json!({"textDocument": {"uri": uri, "languageId": "rayshade", "version": 1, "text": text}}),
-        );
-    }
-
-    fn stop(mut self) {
-        let response = self.request("shutdown", json!(null));
-        assert!(response.get("error").is_none(), "{response}");
-        self.notify("exit", json!(null));
-        // The client keeps standard input open: the server must exit anyway.
-        let deadline = Instant::now() + PATIENCE;
-        loop {
-            if let Some(status) = self.child.try_wait().unwrap() {
-                assert!(status.success(), "{status}");
-                return;
-            }
-            assert!(
-                Instant::now() < deadline,
-                "the server did not exit after `exit`"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-}
-
-fn position(line: u32, character: u32) -> Value {
-    json!({"line": line, "character": character})
-}
 
 const URI: &str = "file:///tmp/raykit-lsp-test/scene.ray";
 
@@ -374,7 +219,10 @@ fn rename_folding_selection_links_colours_actions_and_workspace_symbols() {
     server.initialize(&["utf-16"]);
     server.open(&uri, text);
     let diagnostics = server.diagnostics(&uri, 1);
-    assert!(diagnostics.iter().any(|d| d["code"] == "undefined-name"), "{diagnostics:?}");
+    assert!(
+        diagnostics.iter().any(|d| d["code"] == "undefined-name"),
+        "{diagnostics:?}"
+    );
     let document = json!({"uri": uri});
 
     let prepare = server.request(
@@ -386,24 +234,38 @@ fn rename_folding_selection_links_colours_actions_and_workspace_symbols() {
         "textDocument/prepareRename",
         json!({"textDocument": document, "position": position(4, 2)}),
     );
-    assert!(refused.get("error").is_some(), "keywords cannot be renamed: {refused}");
+    assert!(
+        refused.get("error").is_some(),
+        "keywords cannot be renamed: {refused}"
+    );
     let rename = server.request(
         "textDocument/rename",
         json!({"textDocument": document, "position": position(4, 9), "newName": "crimson"}),
     );
-    assert_eq!(rename["result"]["changes"][&uri].as_array().unwrap().len(), 2);
+    assert_eq!(
+        rename["result"]["changes"][&uri].as_array().unwrap().len(),
+        2
+    );
     let to_keyword = server.request(
         "textDocument/rename",
         json!({"textDocument": document, "position": position(4, 9), "newName": "wood"}),
     );
     assert!(to_keyword.get("error").is_some());
 
-    let folds = server.request("textDocument/foldingRange", json!({"textDocument": document}));
+    let folds = server.request(
+        "textDocument/foldingRange",
+        json!({"textDocument": document}),
+    );
     let folds: Vec<(u64, u64)> = folds["result"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|f| (f["startLine"].as_u64().unwrap(), f["endLine"].as_u64().unwrap()))
+        .map(|f| {
+            (
+                f["startLine"].as_u64().unwrap(),
+                f["endLine"].as_u64().unwrap(),
+            )
+        })
         .collect();
     assert_eq!(folds, vec![(1, 2), (3, 6)]);
 
@@ -413,13 +275,27 @@ fn rename_folding_selection_links_colours_actions_and_workspace_symbols() {
     );
     let first = &selection["result"][0];
     assert_eq!(first["range"]["start"], position(4, 12), "the number");
-    assert_eq!(first["parent"]["range"]["start"], position(4, 1), "the sphere");
-    assert_eq!(first["parent"]["parent"]["range"]["start"], position(3, 0), "the list");
+    assert_eq!(
+        first["parent"]["range"]["start"],
+        position(4, 1),
+        "the sphere"
+    );
+    assert_eq!(
+        first["parent"]["parent"]["range"]["start"],
+        position(3, 0),
+        "the list"
+    );
 
-    let links = server.request("textDocument/documentLink", json!({"textDocument": document}));
+    let links = server.request(
+        "textDocument/documentLink",
+        json!({"textDocument": document}),
+    );
     assert_eq!(links["result"][0]["target"], part_uri.as_str());
 
-    let colors = server.request("textDocument/documentColor", json!({"textDocument": document}));
+    let colors = server.request(
+        "textDocument/documentColor",
+        json!({"textDocument": document}),
+    );
     let color = &colors["result"][0];
     assert_eq!(color["range"]["start"], position(2, 9));
     assert!((color["color"]["red"].as_f64().unwrap() - 0.8).abs() < 1e-6);
@@ -435,11 +311,19 @@ fn rename_folding_selection_links_colours_actions_and_workspace_symbols() {
         json!({"textDocument": document, "range": {"start": position(5, 8), "end": position(5, 11)}, "context": {"diagnostics": []}}),
     );
     let actions = actions["result"].as_array().unwrap();
-    let fix = actions.iter().find(|a| a["title"].as_str().unwrap().contains("blue")).expect("a did-you-mean fix");
+    let fix = actions
+        .iter()
+        .find(|a| a["title"].as_str().unwrap().contains("blue"))
+        .expect("a did-you-mean fix");
     assert_eq!(fix["edit"]["changes"][&uri][0]["newText"], "blue");
 
     let symbols = server.request("workspace/symbol", json!({"query": "re"}));
-    let names: Vec<&str> = symbols["result"].as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = symbols["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
     assert!(names.contains(&"red"), "{names:?}");
     server.stop();
     let _ = std::fs::remove_dir_all(&dir);
@@ -448,7 +332,10 @@ fn rename_folding_selection_links_colours_actions_and_workspace_symbols() {
 #[test]
 fn failures_are_protocol_errors_and_the_server_goes_on() {
     let mut server = Server::start_with(&[("RAYKIT_LSP_FAULT_INJECTION", "1")]);
-    let early = server.request("textDocument/hover", json!({"textDocument": {"uri": URI}, "position": position(0, 0)}));
+    let early = server.request(
+        "textDocument/hover",
+        json!({"textDocument": {"uri": URI}, "position": position(0, 0)}),
+    );
     assert_eq!(early["error"]["code"], -32002, "before initialize: {early}");
     server.initialize(&["utf-16"]);
     server.open(URI, "sphere 1 0 0 0\n");
@@ -456,7 +343,10 @@ fn failures_are_protocol_errors_and_the_server_goes_on() {
 
     let crashed = server.request("raykit/panicForTesting", json!({}));
     assert_eq!(crashed["error"]["code"], -32603, "{crashed}");
-    assert!(crashed["error"]["message"].as_str().unwrap().contains("injected"));
+    assert!(crashed["error"]["message"]
+        .as_str()
+        .unwrap()
+        .contains("injected"));
 
     let unknown = server.request("raykit/noSuchMethod", json!({}));
     assert_eq!(unknown["error"]["code"], -32601, "{unknown}");
@@ -471,7 +361,13 @@ fn failures_are_protocol_errors_and_the_server_goes_on() {
         server.pending.push(message);
         deadline = deadline.max(Instant::now());
     };
-    assert!(parse_error["error"]["message"].as_str().unwrap().contains("not JSON"), "{parse_error}");
+    assert!(
+        parse_error["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("not JSON"),
+        "{parse_error}"
+    );
     // A header without a length, then a good request: the server goes on.
     write!(server.stdin, "Content-Type: nothing\r\n\r\n").unwrap();
     let out_of_range = server.request(
@@ -481,7 +377,10 @@ fn failures_are_protocol_errors_and_the_server_goes_on() {
     assert!(out_of_range.get("error").is_none(), "{out_of_range}");
 
     // Still serving after all of that.
-    let symbols = server.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
+    let symbols = server.request(
+        "textDocument/documentSymbol",
+        json!({"textDocument": {"uri": URI}}),
+    );
     assert!(symbols["result"].is_array(), "{symbols}");
     server.stop();
 }
@@ -525,7 +424,10 @@ fn semantic_token_deltas_carry_only_what_changed() {
     server.initialize(&["utf-16"]);
     server.open(URI, "sphere 1 0 0 0\nbox 0 0 0 1 1 1\n");
     server.diagnostics(URI, 1);
-    let full = server.request("textDocument/semanticTokens/full", json!({"textDocument": {"uri": URI}}));
+    let full = server.request(
+        "textDocument/semanticTokens/full",
+        json!({"textDocument": {"uri": URI}}),
+    );
     let first_id = full["result"]["resultId"].as_str().unwrap().to_owned();
     let before = full["result"]["data"].as_array().unwrap().len();
     server.notify(
@@ -542,7 +444,11 @@ fn semantic_token_deltas_carry_only_what_changed() {
     assert_eq!(edits.len(), 1, "{delta}");
     assert_eq!(edits[0]["start"], before, "appended after the old tokens");
     assert_eq!(edits[0]["deleteCount"], 0);
-    assert_eq!(edits[0]["data"].as_array().unwrap().len(), 7 * 5, "plane and six numbers");
+    assert_eq!(
+        edits[0]["data"].as_array().unwrap().len(),
+        7 * 5,
+        "plane and six numbers"
+    );
     server.stop();
 }
 
@@ -551,7 +457,11 @@ fn the_newest_edit_wins_and_raykit_toml_is_read() {
     let dir = std::env::temp_dir().join(format!("raykit-lsp-config-{}", std::process::id()));
     let lib = dir.join("lib");
     std::fs::create_dir_all(&lib).unwrap();
-    std::fs::write(dir.join("raykit.toml"), "[preprocessor]\ninclude-dirs = [\"lib\"]\ndefines = [\"R=2\"]\n").unwrap();
+    std::fs::write(
+        dir.join("raykit.toml"),
+        "[preprocessor]\ninclude-dirs = [\"lib\"]\ndefines = [\"R=2\"]\n",
+    )
+    .unwrap();
     std::fs::write(lib.join("shapes.ray"), "#define BALL(r) sphere r 0 0 0\n").unwrap();
     let scene = dir.join("scene.ray");
     let uri = format!("file://{}", scene.display());
@@ -559,17 +469,29 @@ fn the_newest_edit_wins_and_raykit_toml_is_read() {
     let mut server = Server::start();
     server.initialize(&["utf-16"]);
     server.open(&uri, "#include <shapes.ray>\nBALL(R)\n");
-    assert_eq!(server.diagnostics(&uri, 1), Vec::<Value>::new(), "include dirs and defines from raykit.toml");
+    assert_eq!(
+        server.diagnostics(&uri, 1),
+        Vec::<Value>::new(),
+        "include dirs and defines from raykit.toml"
+    );
 
     for version in 2..=30 {
-        let text = if version == 30 { "sphere 1 0 0\n".to_owned() } else { format!("sphere {version} 0 0 0\n") };
+        let text = if version == 30 {
+            "sphere 1 0 0\n".to_owned()
+        } else {
+            format!("sphere {version} 0 0 0\n")
+        };
         server.notify(
             "textDocument/didChange",
             json!({"textDocument": {"uri": uri, "version": version}, "contentChanges": [{"text": text}]}),
         );
     }
     let last = server.diagnostics(&uri, 30);
-    assert_eq!(last.len(), 1, "the newest text is the one analysed: {last:?}");
+    assert_eq!(
+        last.len(),
+        1,
+        "the newest text is the one analysed: {last:?}"
+    );
     server.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }
