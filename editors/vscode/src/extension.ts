@@ -1,0 +1,112 @@
+// The raykit extension: finds the raykit binary, starts `raykit lsp` and
+// restarts it with a back-off when it dies. Everything about the language
+// comes from the server.
+import { execFile } from "node:child_process";
+import * as vscode from "vscode";
+import {
+  CloseAction,
+  ErrorAction,
+  LanguageClient,
+  LanguageClientOptions,
+  ServerOptions,
+} from "vscode-languageclient/node";
+
+const MINIMUM_VERSION = [0, 1, 0];
+const RESTART_DELAYS_MS = [500, 2000, 8000, 30000];
+
+let client: LanguageClient | undefined;
+let crashes = 0;
+
+function binary(): string {
+  const configured = vscode.workspace.getConfiguration("raykit").get<string>("path", "");
+  return configured.trim() || "raykit";
+}
+
+function versionOf(command: string): Promise<number[]> {
+  return new Promise((resolve, reject) => {
+    execFile(command, ["--version"], (error, stdout) => {
+      if (error) {
+        reject(error);
+        return;
+      }
+      const match = /(\d+)\.(\d+)\.(\d+)/.exec(stdout);
+      resolve(match ? match.slice(1).map(Number) : [0, 0, 0]);
+    });
+  });
+}
+
+function olderThan(version: number[], minimum: number[]): boolean {
+  for (let i = 0; i < minimum.length; i++) {
+    if (version[i] !== minimum[i]) {
+      return version[i] < minimum[i];
+    }
+  }
+  return false;
+}
+
+async function start(output: vscode.LogOutputChannel): Promise<void> {
+  const command = binary();
+  let version: number[];
+  try {
+    version = await versionOf(command);
+  } catch {
+    void vscode.window.showErrorMessage(
+      `Raykit: \`${command}\` was not found. Install raykit or set "raykit.path".`,
+    );
+    return;
+  }
+  if (olderThan(version, MINIMUM_VERSION)) {
+    void vscode.window.showErrorMessage(
+      `Raykit: \`${command}\` is version ${version.join(".")}; this extension needs ${MINIMUM_VERSION.join(".")} or later.`,
+    );
+    return;
+  }
+  const serverOptions: ServerOptions = { command, args: ["lsp"] };
+  const clientOptions: LanguageClientOptions = {
+    documentSelector: [{ language: "rayshade" }],
+    outputChannel: output,
+    synchronize: { fileEvents: vscode.workspace.createFileSystemWatcher("**/raykit.toml") },
+    errorHandler: {
+      error: () => ({ action: ErrorAction.Continue }),
+      closed: () => {
+        const delay = RESTART_DELAYS_MS[Math.min(crashes, RESTART_DELAYS_MS.length - 1)];
+        crashes += 1;
+        output.appendLine(`raykit lsp stopped; restarting in ${delay} ms`);
+        setTimeout(() => void restart(output), delay);
+        return { action: CloseAction.DoNotRestart };
+      },
+    },
+  };
+  client = new LanguageClient("raykit", "Raykit", serverOptions, clientOptions);
+  await client.start();
+}
+
+async function restart(output: vscode.LogOutputChannel): Promise<void> {
+  const old = client;
+  client = undefined;
+  if (old) {
+    await old.dispose().catch(() => undefined);
+  }
+  await start(output);
+}
+
+export async function activate(context: vscode.ExtensionContext): Promise<void> {
+  const output = vscode.window.createOutputChannel("Raykit", { log: true });
+  context.subscriptions.push(
+    output,
+    vscode.commands.registerCommand("raykit.restartServer", () => {
+      crashes = 0;
+      return restart(output);
+    }),
+    vscode.workspace.onDidChangeConfiguration((event) => {
+      if (event.affectsConfiguration("raykit.path")) {
+        void restart(output);
+      }
+    }),
+  );
+  await start(output);
+}
+
+export async function deactivate(): Promise<void> {
+  await client?.stop();
+}
