@@ -1,5 +1,7 @@
-//! `raykit check` end to end on large generated scenes: throughput and peak
-//! memory of the real binary, one fresh process per run.
+//! `raykit check` end to end on large generated scenes and on a folder of
+//! 1,000 small ones: throughput and peak memory of the real binary, one
+//! fresh process per run. What linting adds to the analysis is measured
+//! in process by raykit-lint's own bench.
 //!
 //! Run with `cargo bench -p raykit-cli --bench check`; the figures go into
 //! the README.
@@ -21,11 +23,11 @@ struct Measurement {
     clippy::zombie_processes,
     reason = "the child is reaped by wait4, which also measures it"
 )]
-fn run_once(binary: &Path, scene: &Path) -> Measurement {
+fn run_once(binary: &Path, target: &Path) -> Measurement {
     let start = Instant::now();
     let child = Command::new(binary)
         .arg("check")
-        .arg(scene)
+        .arg(target)
         .stdout(std::process::Stdio::null())
         .spawn()
         .expect("raykit runs");
@@ -39,12 +41,28 @@ fn run_once(binary: &Path, scene: &Path) -> Measurement {
     assert!(
         libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
         "check failed on {}",
-        scene.display()
+        target.display()
     );
     Measurement {
         wall,
         peak_rss_kib: usage.ru_maxrss,
     }
+}
+
+/// How many small scenes the folder case checks.
+const FOLDER_SCENES: usize = 1_000;
+
+fn report_row(name: &str, bytes: usize, runs: &mut [Measurement]) {
+    runs.sort_by_key(|m| m.wall);
+    let median = &runs[RUNS / 2];
+    let megabytes = bytes as f64 / 1e6;
+    let peak_mb = runs.iter().map(|m| m.peak_rss_kib).max().unwrap_or(0) as f64 * 1024.0 / 1e6;
+    println!(
+        "| {name} | {megabytes:.1} MB | {:.0} ms | {:.0} MB/s | {peak_mb:.0} MB | {:.1}x |",
+        median.wall.as_secs_f64() * 1e3,
+        megabytes / median.wall.as_secs_f64(),
+        peak_mb / megabytes,
+    );
 }
 
 fn main() {
@@ -56,19 +74,24 @@ fn main() {
     ];
     println!("| scene | size | median time | throughput | peak memory | memory / size |");
     println!("| --- | --- | --- | --- | --- | --- |");
-    for (name, text) in scenes {
+    for (name, text) in &scenes {
         let path = dir.path().join("scene.ray");
-        std::fs::write(&path, &text).expect("write scene");
+        std::fs::write(&path, text).expect("write scene");
         let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &path)).collect();
-        runs.sort_by_key(|m| m.wall);
-        let median = &runs[RUNS / 2];
-        let megabytes = text.len() as f64 / 1e6;
-        let peak_mb = runs.iter().map(|m| m.peak_rss_kib).max().unwrap_or(0) as f64 * 1024.0 / 1e6;
-        println!(
-            "| {name} | {megabytes:.1} MB | {:.0} ms | {:.0} MB/s | {peak_mb:.0} MB | {:.1}x |",
-            median.wall.as_secs_f64() * 1e3,
-            megabytes / median.wall.as_secs_f64(),
-            peak_mb / megabytes,
-        );
+        report_row(name, text.len(), &mut runs);
     }
+    let folder = dir.path().join("folder");
+    std::fs::create_dir(&folder).expect("scene folder");
+    let mut bytes = 0;
+    for i in 0..FOLDER_SCENES {
+        let text = raykit_scenegen::spheres(50 + i % 100);
+        bytes += text.len();
+        std::fs::write(folder.join(format!("scene{i:04}.ray")), text).expect("write scene");
+    }
+    let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &folder)).collect();
+    report_row(
+        &format!("a folder of {FOLDER_SCENES} scenes"),
+        bytes,
+        &mut runs,
+    );
 }

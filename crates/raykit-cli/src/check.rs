@@ -1,18 +1,25 @@
-//! `raykit check`: analyse each file, print every diagnostic, sum up.
+//! `raykit check`: find the scenes, analyse and lint each (in parallel),
+//! print every finding in the chosen format, sum up.
 
+use std::collections::HashMap;
 use std::io::{IsTerminal, Read, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::{Arc, Mutex};
 
 use clap::Args;
-use raykit_analysis::{analyze, analyze_path, AnalysisOptions, DiskLoader};
-use raykit_diagnostics::{Renderer, Severity};
+use raykit_analysis::{analyze, analyze_path, Analysis, AnalysisOptions, DiskLoader};
+use raykit_config::{ConfigError, LoadedConfig};
+use raykit_diagnostics::{Diagnostic, Renderer};
+use raykit_lint::LintSettings;
+use rayon::prelude::*;
 
+use crate::report::{self, FileFindings, Finding, Summary};
 use crate::PreprocessArgs;
 
 #[derive(Args)]
 pub struct CheckArgs {
-    /// Scene files; `-` for standard input.
+    /// Scene files and folders (searched for `*.ray`); `-` for standard input.
     #[arg(required = true)]
     pub paths: Vec<PathBuf>,
     #[command(flatten)]
@@ -23,105 +30,405 @@ pub struct CheckArgs {
     /// Colour the reports: auto (when writing to a terminal), always or never.
     #[arg(long, default_value = "auto", value_parser = ["auto", "always", "never"])]
     pub color: String,
+    /// How to print findings: human (annotated source), json (see the
+    /// README for its schema), sarif (SARIF 2.1.0) or github (workflow
+    /// annotations).
+    #[arg(long, default_value = "human", value_parser = ["human", "json", "sarif", "github"])]
+    pub format: String,
+    /// Apply every safe fix in place and report what changed.
+    #[arg(long)]
+    pub fix: bool,
+    /// Make warnings count as errors for the exit code.
+    #[arg(long, value_name = "warnings", value_parser = ["warnings"])]
+    pub deny: Vec<String>,
 }
 
-/// Exit codes: 0 no errors, 1 errors found, 2 a file could not be read or
-/// the arguments were wrong.
+/// Exit codes: 0 no errors, 1 errors found, 2 a file could not be read,
+/// a configuration was wrong, or the arguments were.
 const EXIT_FINDINGS: u8 = 1;
 const EXIT_TROUBLE: u8 = 2;
 
 pub fn options(preprocess: &PreprocessArgs, frame: u32) -> AnalysisOptions {
     let mut options = AnalysisOptions::default();
-    options.preprocess.defines = preprocess
-        .defines
-        .iter()
-        .map(|define| match define.split_once('=') {
-            Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
-            None => (define.clone(), None),
-        })
-        .collect();
+    options.preprocess.defines = preprocess.defines.iter().map(|d| parse_define(d)).collect();
     options.preprocess.include_dirs = preprocess.include_dirs.clone();
     options.build.frame = frame;
     options.keep_tokens = false;
     options
 }
 
+fn parse_define(define: &str) -> (String, Option<String>) {
+    match define.split_once('=') {
+        Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
+        None => (define.to_owned(), None),
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Human,
+    Json,
+    Sarif,
+    Github,
+}
+
+enum Input {
+    Stdin(Vec<u8>),
+    File(PathBuf),
+}
+
+/// What checking one file produced.
 #[derive(Default)]
-struct Tally {
-    errors: usize,
-    warnings: usize,
-    files: usize,
-    unreadable: usize,
+struct Outcome {
+    /// The human report, or the GitHub annotations.
+    text: String,
+    findings: Option<FileFindings>,
+    /// Problems that stop the check of this file (unreadable, bad config).
+    trouble: Vec<String>,
+    /// What `--fix` changed, one line each.
+    fixed: Vec<String>,
+}
+
+/// The settings of each `raykit.toml`, read once however many scenes
+/// share it.
+#[derive(Default)]
+struct Configs {
+    /// By the `raykit.toml` that applies (`None`: no file, the defaults).
+    loaded: Mutex<HashMap<Option<PathBuf>, SharedSettings>>,
+}
+
+/// A configuration's settings, or what is wrong with it.
+type SharedSettings = Arc<Result<Settings, Vec<String>>>;
+
+struct Settings {
+    lint: LintSettings,
+    options: AnalysisOptions,
+}
+
+impl Configs {
+    fn for_scene(
+        &self,
+        scene: Option<&Path>,
+        base: &AnalysisOptions,
+    ) -> Arc<Result<Settings, Vec<String>>> {
+        let found = scene.and_then(|scene| {
+            let start = scene.parent().filter(|dir| !dir.as_os_str().is_empty());
+            raykit_config::find(start.unwrap_or(Path::new(".")))
+        });
+        let mut loaded = self
+            .loaded
+            .lock()
+            .unwrap_or_else(|poison| poison.into_inner());
+        loaded
+            .entry(found.clone())
+            .or_insert_with(|| Arc::new(settings(found.as_deref(), base)))
+            .clone()
+    }
+}
+
+fn settings(config: Option<&Path>, base: &AnalysisOptions) -> Result<Settings, Vec<String>> {
+    let loaded = match config {
+        None => LoadedConfig::default(),
+        Some(path) => raykit_config::load(path).map_err(|err| vec![config_error(err)])?,
+    };
+    let where_ = loaded
+        .path
+        .as_ref()
+        .map_or_else(String::new, |path| format!("{}: ", path.display()));
+    let mut lint = LintSettings::from_config(&loaded).map_err(|problems| {
+        problems
+            .into_iter()
+            .map(|problem| format!("{where_}{}", problem.message))
+            .collect::<Vec<_>>()
+    })?;
+    let mut options = base.clone();
+    // The command line's -I and -D come after the file's, as cpp reads them.
+    let mut include_dirs = loaded.include_dirs();
+    include_dirs.extend(options.preprocess.include_dirs);
+    options.preprocess.include_dirs = include_dirs.clone();
+    let mut defines: Vec<_> = loaded
+        .config
+        .preprocessor
+        .defines
+        .iter()
+        .map(|d| parse_define(d))
+        .collect();
+    defines.extend(options.preprocess.defines);
+    options.preprocess.defines = defines;
+    lint.include_dirs = include_dirs;
+    Ok(Settings { lint, options })
+}
+
+fn config_error(err: ConfigError) -> String {
+    match err {
+        ConfigError::Unreadable { path, error } => {
+            format!("cannot read {}: {error}", path.display())
+        }
+        ConfigError::Invalid { db, diagnostic } => Renderer::new(&db, false).render(&diagnostic),
+    }
 }
 
 pub fn run(args: &CheckArgs) -> ExitCode {
-    let options = options(&args.preprocess, args.frame);
-    let color = match args.color.as_str() {
-        "always" => true,
-        "never" => false,
-        _ => std::io::stdout().is_terminal(),
+    let format = match args.format.as_str() {
+        "json" => Format::Json,
+        "sarif" => Format::Sarif,
+        "github" => Format::Github,
+        _ => Format::Human,
     };
-    let mut tally = Tally::default();
+    let color = format == Format::Human
+        && match args.color.as_str() {
+            "always" => true,
+            "never" => false,
+            _ => std::io::stdout().is_terminal(),
+        };
+    let base = options(&args.preprocess, args.frame);
+    let (inputs, mut trouble) = collect_inputs(&args.paths, args.fix);
+    // With one scene the process ends right after it: freeing a large
+    // scene piece by piece would only delay the exit.
+    let leak = inputs.len() == 1;
+    let configs = Configs::default();
+    let outcomes: Vec<Outcome> = inputs
+        .into_par_iter()
+        .map(|input| check_one(input, &base, &configs, args.fix, format, color, leak))
+        .collect();
+
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    for (index, path) in args.paths.iter().enumerate() {
-        let analysis = if path.as_os_str() == "-" {
-            let mut bytes = Vec::new();
-            if let Err(err) = std::io::stdin().read_to_end(&mut bytes) {
-                eprintln!("error: cannot read standard input: {err}");
-                tally.unreadable += 1;
-                continue;
+    let mut summary = Summary::default();
+    let mut files = Vec::new();
+    for outcome in outcomes {
+        trouble.extend(outcome.trouble);
+        for line in &outcome.fixed {
+            if format == Format::Human {
+                let _ = writeln!(out, "{line}");
+            } else {
+                eprintln!("{line}");
             }
-            let cwd = std::env::current_dir().ok().map(|dir| dir.join("<stdin>"));
-            analyze("<stdin>", cwd, bytes, &options, &DiskLoader)
-        } else {
-            match analyze_path(path, &options) {
-                Ok(analysis) => analysis,
-                Err(err) => {
-                    eprintln!("error: cannot read {}: {err}", path.display());
-                    tally.unreadable += 1;
-                    continue;
+        }
+        let _ = write!(out, "{}", outcome.text);
+        if let Some(found) = outcome.findings {
+            summary.files += 1;
+            for finding in &found.findings {
+                match finding.severity {
+                    "error" => summary.errors += 1,
+                    "warning" => summary.warnings += 1,
+                    "info" => summary.infos += 1,
+                    _ => summary.hints += 1,
                 }
             }
-        };
-        tally.files += 1;
-        let mut renderer = Renderer::new(&analysis.db, color);
-        for diagnostic in analysis.diagnostics() {
-            match diagnostic.severity {
-                Severity::Error => tally.errors += 1,
-                Severity::Warning => tally.warnings += 1,
-                Severity::Info | Severity::Hint => {}
-            }
-            let _ = write!(out, "{}", renderer.render(diagnostic));
-        }
-        drop(renderer);
-        if index + 1 == args.paths.len() {
-            // The process ends next: freeing a large scene piece by piece
-            // would only delay the exit.
-            std::mem::forget(analysis);
+            files.push(found);
         }
     }
-    let _ = writeln!(
-        out,
-        "{} in {} {}",
-        summary(tally.errors, tally.warnings),
-        tally.files,
-        if tally.files == 1 { "file" } else { "files" }
-    );
-    if tally.unreadable > 0 {
+    for problem in &trouble {
+        eprintln!("error: {}", problem.trim_end());
+    }
+    let line = summary_line(&summary);
+    match format {
+        Format::Human | Format::Github => {
+            let _ = writeln!(out, "{line}");
+        }
+        Format::Json => {
+            let _ = write!(out, "{}", report::json(&files, &summary));
+            eprintln!("{line}");
+        }
+        Format::Sarif => {
+            let _ = write!(out, "{}", report::sarif(&files));
+            eprintln!("{line}");
+        }
+    }
+    let deny_warnings = args.deny.iter().any(|d| d == "warnings");
+    if !trouble.is_empty() {
         ExitCode::from(EXIT_TROUBLE)
-    } else if tally.errors > 0 {
+    } else if summary.errors > 0 || (deny_warnings && summary.warnings > 0) {
         ExitCode::from(EXIT_FINDINGS)
     } else {
         ExitCode::SUCCESS
     }
 }
 
-fn summary(errors: usize, warnings: usize) -> String {
+/// The scenes named: files as given, folders searched for `*.ray` (hidden
+/// folders skipped), `-` read from standard input once.
+fn collect_inputs(paths: &[PathBuf], fix: bool) -> (Vec<Input>, Vec<String>) {
+    let mut inputs = Vec::new();
+    let mut trouble = Vec::new();
+    for path in paths {
+        if path.as_os_str() == "-" {
+            if fix {
+                trouble.push("--fix cannot change standard input in place".to_owned());
+                continue;
+            }
+            let mut bytes = Vec::new();
+            match std::io::stdin().read_to_end(&mut bytes) {
+                Ok(_) => inputs.push(Input::Stdin(bytes)),
+                Err(err) => trouble.push(format!("cannot read standard input: {err}")),
+            }
+        } else if path.is_dir() {
+            let walk = walkdir::WalkDir::new(path)
+                .sort_by_file_name()
+                .into_iter()
+                .filter_entry(|entry| {
+                    entry.depth() == 0 || !entry.file_name().to_string_lossy().starts_with('.')
+                });
+            for entry in walk {
+                match entry {
+                    Ok(entry)
+                        if entry.file_type().is_file()
+                            && entry.path().extension().is_some_and(|ext| ext == "ray") =>
+                    {
+                        inputs.push(Input::File(entry.into_path()))
+                    }
+                    Ok(_) => {}
+                    Err(err) => trouble.push(format!("cannot read {}: {err}", path.display())),
+                }
+            }
+        } else {
+            inputs.push(Input::File(path.clone()));
+        }
+    }
+    (inputs, trouble)
+}
+
+fn check_one(
+    input: Input,
+    base: &AnalysisOptions,
+    configs: &Configs,
+    fix: bool,
+    format: Format,
+    color: bool,
+    leak: bool,
+) -> Outcome {
+    let mut outcome = Outcome::default();
+    let (name, path, stdin) = match input {
+        Input::Stdin(bytes) => {
+            let cwd = std::env::current_dir().ok().map(|dir| dir.join("<stdin>"));
+            ("<stdin>".to_owned(), cwd, Some(bytes))
+        }
+        Input::File(path) => (path.display().to_string(), Some(path), None),
+    };
+    let settings = configs.for_scene(path.as_deref(), base);
+    let settings = match &*settings {
+        Ok(settings) => settings,
+        Err(problems) => {
+            outcome.trouble.extend(problems.iter().cloned());
+            return outcome;
+        }
+    };
+    let mut analysis = match (stdin, &path) {
+        (Some(bytes), _) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
+        (None, Some(file)) => match analyze_path(file, &settings.options) {
+            Ok(analysis) => analysis,
+            Err(err) => {
+                outcome
+                    .trouble
+                    .push(format!("cannot read {}: {err}", file.display()));
+                return outcome;
+            }
+        },
+        (None, None) => return outcome,
+    };
+    // Standard input is not a file to fix in place.
+    let path = path.filter(|_| name != "<stdin>");
+    let mut findings = raykit_lint::lint(&analysis, &settings.lint);
+    if fix {
+        if let (Some(path), Some((fixed, changes))) =
+            (&path, apply_safe_fixes(&analysis, &findings))
+        {
+            if let Err(err) = std::fs::write(path, &fixed) {
+                outcome
+                    .trouble
+                    .push(format!("cannot write {}: {err}", path.display()));
+                return outcome;
+            }
+            outcome.fixed = changes
+                .into_iter()
+                .map(|change| format!("fixed {name}: {change}"))
+                .collect();
+            analysis = analyze(
+                &name,
+                Some(path.clone()),
+                fixed,
+                &settings.options,
+                &DiskLoader,
+            );
+            findings = raykit_lint::lint(&analysis, &settings.lint);
+        }
+    }
+    match format {
+        Format::Human => {
+            let mut renderer = Renderer::new(&analysis.db, color);
+            for diagnostic in &findings {
+                outcome.text.push_str(&renderer.render(diagnostic));
+            }
+        }
+        Format::Json | Format::Sarif | Format::Github => {}
+    }
+    let found = FileFindings {
+        path: name,
+        findings: findings
+            .iter()
+            .map(|d| Finding::new(&analysis.db, d))
+            .collect(),
+    };
+    if format == Format::Github {
+        outcome.text = report::github(std::slice::from_ref(&found));
+    }
+    outcome.findings = Some(found);
+    if leak {
+        std::mem::forget(analysis);
+    }
+    outcome
+}
+
+/// The file with every safe fix in it applied, and a line for each fix;
+/// `None` when there is none. A fix that overlaps one already taken, or
+/// edits another file, is left for the next run.
+fn apply_safe_fixes(
+    analysis: &Analysis,
+    findings: &[Diagnostic],
+) -> Option<(Vec<u8>, Vec<String>)> {
+    let root = analysis.root;
+    let mut taken: Vec<(u32, u32, &str)> = Vec::new();
+    let mut changes = Vec::new();
+    for diagnostic in findings {
+        for fix in diagnostic.fixes.iter().filter(|fix| fix.safe) {
+            let in_root = fix.edits.iter().all(|edit| edit.span.file == root);
+            let overlaps = fix.edits.iter().any(|edit| {
+                taken.iter().any(|&(start, end, _)| {
+                    edit.span.start < end && start < edit.span.end
+                        || (edit.span.start == start && edit.span.end == end)
+                })
+            });
+            if !in_root || overlaps {
+                continue;
+            }
+            taken.extend(
+                fix.edits
+                    .iter()
+                    .map(|e| (e.span.start, e.span.end, e.replacement.as_str())),
+            );
+            changes.push(format!("{} ({})", fix.title, diagnostic.code));
+            break;
+        }
+    }
+    if taken.is_empty() {
+        return None;
+    }
+    // The original bytes keep any invalid UTF-8 as it was; each replaced
+    // byte is one byte in the text too, so the offsets hold.
+    let mut bytes = analysis.db.get(root).original_bytes();
+    taken.sort_by_key(|&(start, end, _)| std::cmp::Reverse((start, end)));
+    for (start, end, replacement) in taken {
+        bytes.splice(start as usize..end as usize, replacement.bytes());
+    }
+    Some((bytes, changes))
+}
+
+fn summary_line(summary: &Summary) -> String {
     let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
     format!(
-        "{}, {}",
-        plural(errors, "error"),
-        plural(warnings, "warning")
+        "{}, {} in {}",
+        plural(summary.errors, "error"),
+        plural(summary.warnings, "warning"),
+        plural(summary.files, "file")
     )
 }

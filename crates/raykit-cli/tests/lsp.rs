@@ -14,6 +14,11 @@ use std::time::Instant;
 use lsp_client::{position, Server, PATIENCE};
 use serde_json::{json, Value};
 
+/// The error-level diagnostics (the linter adds warnings and hints).
+fn errors(diagnostics: &[Value]) -> Vec<&Value> {
+    diagnostics.iter().filter(|d| d["severity"] == 1).collect()
+}
+
 const URI: &str = "file:///tmp/raykit-lsp-test/scene.ray";
 
 #[test]
@@ -23,6 +28,7 @@ fn diagnostics_follow_edits_and_the_server_exits() {
     assert_eq!(init["result"]["capabilities"]["positionEncoding"], "utf-16");
     server.open(URI, "eyep 0 -8 0\nsphere 1 2 3\n");
     let diagnostics = server.diagnostics(URI, 1);
+    let diagnostics = errors(&diagnostics);
     assert_eq!(diagnostics.len(), 1, "{diagnostics:?}");
     assert_eq!(diagnostics[0]["code"], "syntax");
     assert_eq!(diagnostics[0]["range"]["start"], position(1, 0));
@@ -38,7 +44,10 @@ fn diagnostics_follow_edits_and_the_server_exits() {
         json!({"textDocument": {"uri": URI, "version": 2},
                "contentChanges": [{"range": {"start": position(1, 12), "end": position(1, 12)}, "text": " 4"}]}),
     );
-    assert_eq!(server.diagnostics(URI, 2), Vec::<Value>::new());
+    let after = server.diagnostics(URI, 2);
+    assert_eq!(errors(&after), Vec::<&Value>::new());
+    // The linter's findings come through the server too, as in `raykit check`.
+    assert!(after.iter().any(|d| d["code"] == "no-light"), "{after:?}");
     server.stop();
 }
 
@@ -469,9 +478,10 @@ fn the_newest_edit_wins_and_raykit_toml_is_read() {
     let mut server = Server::start();
     server.initialize(&["utf-16"]);
     server.open(&uri, "#include <shapes.ray>\nBALL(R)\n");
+    let first = server.diagnostics(&uri, 1);
     assert_eq!(
-        server.diagnostics(&uri, 1),
-        Vec::<Value>::new(),
+        errors(&first),
+        Vec::<&Value>::new(),
         "include dirs and defines from raykit.toml"
     );
 
@@ -488,7 +498,7 @@ fn the_newest_edit_wins_and_raykit_toml_is_read() {
     }
     let last = server.diagnostics(&uri, 30);
     assert_eq!(
-        last.len(),
+        errors(&last).len(),
         1,
         "the newest text is the one analysed: {last:?}"
     );

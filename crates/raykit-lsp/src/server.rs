@@ -14,12 +14,27 @@ use tower_lsp_server::{Client, LanguageServer};
 
 use crate::convert;
 
+/// An analysis and the findings of every stage and of the linter, as
+/// `raykit check` reports them.
+struct Analysed {
+    analysis: Analysis,
+    findings: Vec<raykit_diagnostics::Diagnostic>,
+}
+
+impl std::ops::Deref for Analysed {
+    type Target = Analysis;
+
+    fn deref(&self) -> &Analysis {
+        &self.analysis
+    }
+}
+
 struct Document {
     text: String,
     version: i32,
     /// The newest finished analysis; requests are answered from it while
     /// a newer one runs.
-    analysis: Option<Arc<Analysis>>,
+    analysis: Option<Arc<Analysed>>,
     analysing: bool,
 }
 
@@ -39,7 +54,7 @@ pub struct Backend {
 
 /// An analysis and how positions are counted, for answering one request.
 struct Snapshot {
-    analysis: Arc<Analysis>,
+    analysis: Arc<Analysed>,
     encoding: Encoding,
 }
 
@@ -135,7 +150,7 @@ impl Backend {
             let errors = raykit_fmt::syntax_error_offsets(
                 &text,
                 path.as_deref(),
-                &analysis_options(path.as_deref()).preprocess,
+                &analysis_options(&config).preprocess,
                 &DiskLoader,
             );
             let file = raykit_span::SourceFile::from_text("formatted", None, text.as_str());
@@ -203,12 +218,18 @@ impl Backend {
                 .map(|path| path.display().to_string())
                 .unwrap_or_else(|| uri.as_str().to_owned());
             let finished = tokio::task::spawn_blocking(move || {
-                let options = analysis_options(path.as_deref());
-                analyze(&name, path, text.into_bytes(), &options, &DiskLoader)
+                let config = project_config(path.as_deref());
+                let options = analysis_options(&config);
+                let analysis = analyze(&name, path, text.into_bytes(), &options, &DiskLoader);
+                // A broken [lint] table is the CLI's to report; the editor
+                // goes on with the default rules.
+                let settings = raykit_lint::LintSettings::from_config(&config).unwrap_or_default();
+                let findings = raykit_lint::lint(&analysis, &settings);
+                Analysed { analysis, findings }
             })
             .await;
             match finished {
-                Ok(analysis) => self.publish(&uri, version, Arc::new(analysis)).await,
+                Ok(analysed) => self.publish(&uri, version, Arc::new(analysed)).await,
                 Err(failure) => {
                     let message = format!("analysis of {} failed: {failure}", uri.as_str());
                     self.client.log_message(MessageType::ERROR, message).await;
@@ -243,7 +264,7 @@ impl Backend {
         Some((document.version, document.text.clone()))
     }
 
-    async fn publish(&self, uri: &Uri, version: i32, analysis: Arc<Analysis>) {
+    async fn publish(&self, uri: &Uri, version: i32, analysis: Arc<Analysed>) {
         let encoding = {
             let mut state = self.state();
             let encoding = state.encoding;
@@ -255,7 +276,7 @@ impl Backend {
         };
         let mut by_file: BTreeMap<FileId, Vec<Diagnostic>> = BTreeMap::new();
         by_file.entry(analysis.root).or_default();
-        for diagnostic in analysis.diagnostics() {
+        for diagnostic in &analysis.findings {
             by_file
                 .entry(diagnostic.span.file)
                 .or_default()
@@ -280,8 +301,7 @@ fn project_config(path: Option<&Path>) -> raykit_config::LoadedConfig {
         .unwrap_or_default()
 }
 
-fn analysis_options(path: Option<&Path>) -> AnalysisOptions {
-    let config = project_config(path);
+fn analysis_options(config: &raykit_config::LoadedConfig) -> AnalysisOptions {
     let mut options = AnalysisOptions::default();
     options.preprocess.include_dirs = config.include_dirs();
     options.preprocess.defines = config
@@ -920,7 +940,7 @@ impl LanguageServer for Backend {
             let start = snapshot.root_offset(params.range.start);
             let end = snapshot.root_offset(params.range.end);
             let mut actions = Vec::new();
-            for diagnostic in snapshot.analysis.diagnostics() {
+            for diagnostic in &snapshot.analysis.findings {
                 let span = diagnostic.span;
                 if span.file != root || span.end < start || span.start > end {
                     continue;
@@ -960,7 +980,7 @@ impl LanguageServer for Backend {
     ) -> Result<Option<WorkspaceSymbolResponse>> {
         guarded("symbol", || {
             let query = params.query.to_lowercase();
-            let open: Vec<(Uri, Arc<Analysis>)> = {
+            let open: Vec<(Uri, Arc<Analysed>)> = {
                 let state = self.state();
                 state
                     .documents

@@ -1,0 +1,89 @@
+//! Files a scene reads when it is rendered (heightfields, image textures,
+//! colormaps), and `outfile`. `#include` files are the preprocessor's:
+//! it reports `include-not-found` itself.
+
+use std::path::{Path, PathBuf};
+
+use raykit_diagnostics::Diagnostic;
+use raykit_scene::{NodeKind, Primitive, TextureKind};
+use raykit_span::Span;
+
+use crate::Context;
+
+pub(crate) fn check(cx: &mut Context<'_>) {
+    if let Some(span) = cx.scene.render.outfile.set_at {
+        cx.report(
+            Diagnostic::new(
+                raykit_diagnostics::Severity::Info,
+                "outfile-ignored",
+                span,
+                "`raykit render` ignores `outfile`",
+            )
+            .with_note(
+                "it writes the image where its own `-o` says; rayshade itself honours `outfile`",
+            ),
+        );
+    }
+    if !cx.runs("file-not-found") {
+        return;
+    }
+    let mut wanted: Vec<(&str, &str, Span)> = Vec::new();
+    for node in &cx.scene.nodes {
+        if let NodeKind::Primitive(Primitive::Heightfield { file }) = &node.kind {
+            wanted.push(("heightfield", file, node.span));
+        }
+        for texture in &node.textures {
+            match &texture.kind {
+                TextureKind::Image(image) => wanted.push(("image", &image.file, texture.span)),
+                TextureKind::Marble {
+                    colormap: Some(map),
+                }
+                | TextureKind::Fbm {
+                    colormap: Some(map),
+                    ..
+                }
+                | TextureKind::Mount { colormap: map, .. } => {
+                    wanted.push(("colormap", map, texture.span))
+                }
+                _ => {}
+            }
+        }
+    }
+    for (what, file, span) in wanted {
+        let folder = cx
+            .analysis
+            .db
+            .get(span.file)
+            .path
+            .as_deref()
+            .and_then(Path::parent)
+            .map(Path::to_path_buf);
+        let tried = candidates(file, folder, &cx.settings.include_dirs);
+        if tried.iter().any(|path| path.is_file()) {
+            continue;
+        }
+        let mut diagnostic = Diagnostic::error(
+            "file-not-found",
+            span,
+            format!("cannot find the {what} file `{file}`"),
+        );
+        for path in &tried {
+            diagnostic = diagnostic.with_note(format!("looked for {}", path.display()));
+        }
+        cx.report(diagnostic);
+    }
+}
+
+/// Where `file` may be: as written when absolute; else next to the scene
+/// file, then in each include directory.
+fn candidates(file: &str, folder: Option<PathBuf>, include_dirs: &[PathBuf]) -> Vec<PathBuf> {
+    let path = Path::new(file);
+    if path.is_absolute() {
+        return vec![path.to_path_buf()];
+    }
+    folder
+        .into_iter()
+        .chain(include_dirs.iter().cloned())
+        .map(|dir| dir.join(path))
+        .collect()
+}
