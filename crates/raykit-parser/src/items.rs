@@ -4,7 +4,7 @@
 //! can start one, so one file shows all its errors.
 
 use std::cell::OnceCell;
-use std::rc::Rc;
+use std::rc::{Rc, Weak};
 
 use chumsky::prelude::*;
 use chumsky::recursive::{Indirect, Recursive};
@@ -162,10 +162,12 @@ pub(crate) fn file<'s>(c: &'s TokenContext<'s>) -> P<'s, Vec<Item>> {
     // Aggregates contain items and `name` contains an instance, so some
     // parsers need the table before it exists; they find it here at parse
     // time.
-    let late_table: Rc<OnceCell<Rc<Table<'s>>>> = Rc::default();
-    let with_table = move |late: &Rc<OnceCell<Rc<Table<'s>>>>, inp: &mut Input<'s, '_>| {
+    let late_table: Rc<OnceCell<Weak<Table<'s>>>> = Rc::default();
+    let with_table = move |late: &Rc<OnceCell<Weak<Table<'s>>>>, inp: &mut Input<'s, '_>| {
+        // Weak, or the table and the parsers in it would keep each other
+        // alive after the parse.
         late.get()
-            .cloned()
+            .and_then(Weak::upgrade)
             .ok_or_else(|| not_an_item(c, here(inp), true))
     };
 
@@ -207,11 +209,14 @@ pub(crate) fn file<'s>(c: &'s TokenContext<'s>) -> P<'s, Vec<Item>> {
         textures: grammar.textures(),
     });
     // Set once, here, before any parsing starts.
-    let _ = late_table.set(table.clone());
+    let _ = late_table.set(Rc::downgrade(&table));
 
     {
-        let table = table.clone();
+        // The table holds this parser (inside every aggregate), so it may
+        // hold the table only weakly.
+        let late = late_table.clone();
         nested_item.define(custom(move |inp: &mut Input<'s, '_>| {
+            let table = with_table(&late, inp)?;
             item(c, &table, inp, true)
         }));
     }
