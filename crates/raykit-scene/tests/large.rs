@@ -1,13 +1,12 @@
-//! A 10 MB scene of 100,000 triangles, the size the language server must
-//! keep up with.
-
-use std::time::Instant;
+//! A 12 MB scene of 100,000 triangles, the size the language server must
+//! keep up with, builds completely. How fast is the benchmarks' business
+//! (`cargo bench -p raykit-cli --bench check`), not a test's.
 
 use raykit_scene::{build, BuildOptions};
 use raykit_span::{SourceDb, SourceFile};
 
 #[test]
-fn a_hundred_thousand_triangles_build_in_well_under_100_ms() {
+fn a_hundred_thousand_triangles_build_completely() {
     let text = raykit_scenegen::triangles(100_000);
     assert!(text.len() > 10_000_000, "{} bytes", text.len());
     let mut db = SourceDb::new();
@@ -21,18 +20,11 @@ fn a_hundred_thousand_triangles_build_in_well_under_100_ms() {
     let parse = raykit_parser::parse(&pre, &db, root);
     assert!(parse.diagnostics.is_empty());
 
-    let started = Instant::now();
     let built = build(&parse.file, &BuildOptions::default());
-    let elapsed = started.elapsed();
-    eprintln!("scene built in {elapsed:?}");
     assert!(
         built.diagnostics.is_empty(),
         "{:?}",
         &built.diagnostics[..1]
     );
     assert_eq!(built.scene.primitive_counts()["triangle"], 100_000);
-    // The budget is for optimised builds (about 16 ms on the 2-core
-    // machine); a debug build is several times slower.
-    let budget_ms = if cfg!(debug_assertions) { 1_000 } else { 40 };
-    assert!(elapsed.as_millis() < budget_ms, "{elapsed:?}");
 }
