@@ -6,7 +6,10 @@ use std::path::Path;
 use std::process::Command;
 
 fn emacs() -> Option<&'static str> {
-    let found = Command::new("emacs").arg("--version").output().is_ok_and(|o| o.status.success());
+    let found = Command::new("emacs")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
     if !found && std::env::var_os("CI").is_some() {
         panic!("CI must have Emacs: apt-get install emacs-nox elpa-eglot");
     }
@@ -30,7 +33,11 @@ fn eglot_gets_diagnostics_and_a_hover_and_shuts_the_server_down() {
         .env("RAYKIT_BIN", env!("CARGO_BIN_EXE_raykit"))
         .output()
         .expect("emacs runs");
-    let report = String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
+    let report = String::from_utf8_lossy(&output.stdout).into_owned()
+        + &String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{report}");
-    assert!(report.contains("raykit eglot: all checks passed"), "{report}");
+    assert!(
+        report.contains("raykit eglot: all checks passed"),
+        "{report}"
+    );
 }
