@@ -505,3 +505,48 @@ fn the_newest_edit_wins_and_raykit_toml_is_read() {
     server.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn define_surface_and_fix_all_actions() {
+    let text = "light 1 point 0 0 5\nsphere shiny 1 0 0 0\n";
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, text);
+    server.diagnostics(URI, 1);
+    let document = json!({"uri": URI});
+    let actions = server.request(
+        "textDocument/codeAction",
+        json!({"textDocument": document, "range": {"start": position(1, 7), "end": position(1, 12)}, "context": {"diagnostics": []}}),
+    );
+    let actions = actions["result"].as_array().unwrap();
+    let define = actions
+        .iter()
+        .find(|a| a["title"] == "Define surface `shiny`")
+        .unwrap_or_else(|| panic!("{actions:?}"));
+    assert_eq!(
+        define["edit"]["changes"][URI][0]["range"]["start"],
+        position(1, 0)
+    );
+    assert_eq!(
+        define["edit"]["changes"][URI][0]["newText"],
+        "surface shiny diffuse .8 .8 .8\n"
+    );
+
+    // The scene leaves eyep at its default: the linter's safe fix writes it out.
+    let fix_all = server.request(
+        "textDocument/codeAction",
+        json!({"textDocument": document, "range": {"start": position(0, 0), "end": position(0, 0)},
+               "context": {"diagnostics": [], "only": ["source.fixAll"]}}),
+    );
+    let fix_all = fix_all["result"].as_array().unwrap();
+    assert_eq!(fix_all.len(), 1, "{fix_all:?}");
+    assert_eq!(fix_all[0]["kind"], "source.fixAll");
+    let edits = fix_all[0]["edit"]["changes"][URI].as_array().unwrap();
+    assert!(
+        edits
+            .iter()
+            .any(|e| e["newText"].as_str().unwrap().contains("eyep 0 -8 0")),
+        "{edits:?}"
+    );
+    server.stop();
+}

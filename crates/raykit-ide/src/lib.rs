@@ -2,6 +2,7 @@
 //! byte spans, free of any protocol: the language server only converts
 //! positions and shapes. Each module answers one kind of question.
 
+mod actions;
 mod arguments;
 mod colors;
 mod completion;
@@ -14,6 +15,7 @@ mod signature;
 mod structure;
 mod symbols;
 
+pub use actions::{fix_all, quick_fixes, Action, ActionKind};
 pub use colors::{color_text, document_colors, Swatch};
 pub use completion::{completions, Completion, CompletionKind};
 pub use hover::{hover, Hover};

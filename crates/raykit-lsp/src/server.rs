@@ -386,6 +386,36 @@ fn completion_item(completion: raykit_ide::Completion) -> CompletionItem {
     }
 }
 
+fn code_action(snapshot: &Snapshot, uri: &Uri, action: raykit_ide::Action<'_>) -> CodeAction {
+    let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
+    for edit in &action.edits {
+        if let Some(location) = snapshot.location(edit.span, uri) {
+            changes
+                .entry(location.uri)
+                .or_default()
+                .push(TextEdit::new(location.range, edit.replacement.clone()));
+        }
+    }
+    CodeAction {
+        title: action.title,
+        kind: Some(match action.kind {
+            raykit_ide::ActionKind::QuickFix => CodeActionKind::QUICKFIX,
+            raykit_ide::ActionKind::FixAll => CodeActionKind::SOURCE_FIX_ALL,
+        }),
+        diagnostics: action.resolves.map(|finding| {
+            vec![convert::diagnostic(
+                &snapshot.analysis,
+                finding,
+                uri,
+                snapshot.encoding,
+            )]
+        }),
+        edit: Some(WorkspaceEdit::new(changes)),
+        is_preferred: Some(action.preferred),
+        ..CodeAction::default()
+    }
+}
+
 fn symbol_kind(kind: IdeSymbolKind) -> SymbolKind {
     match kind {
         IdeSymbolKind::Camera => SymbolKind::PROPERTY,
@@ -515,7 +545,15 @@ impl LanguageServer for Backend {
                     work_done_progress_options: WorkDoneProgressOptions::default(),
                 }),
                 color_provider: Some(ColorProviderCapability::Simple(true)),
-                code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
+                code_action_provider: Some(CodeActionProviderCapability::Options(
+                    CodeActionOptions {
+                        code_action_kinds: Some(vec![
+                            CodeActionKind::QUICKFIX,
+                            CodeActionKind::SOURCE_FIX_ALL,
+                        ]),
+                        ..CodeActionOptions::default()
+                    },
+                )),
                 workspace_symbol_provider: Some(OneOf::Left(true)),
                 document_formatting_provider: Some(OneOf::Left(true)),
                 document_range_formatting_provider: Some(OneOf::Left(true)),
@@ -937,40 +975,33 @@ impl LanguageServer for Backend {
                 return Ok(None);
             };
             let root = snapshot.analysis.root;
-            let start = snapshot.root_offset(params.range.start);
-            let end = snapshot.root_offset(params.range.end);
+            let range = Span::new(
+                root,
+                snapshot.root_offset(params.range.start),
+                snapshot.root_offset(params.range.end),
+            );
+            let findings = &snapshot.analysis.findings;
+            let wants = |kind: &CodeActionKind| {
+                params.context.only.as_ref().is_none_or(|only| {
+                    only.iter()
+                        .any(|wanted| kind.as_str().starts_with(wanted.as_str()))
+                })
+            };
             let mut actions = Vec::new();
-            for diagnostic in &snapshot.analysis.findings {
-                let span = diagnostic.span;
-                if span.file != root || span.end < start || span.start > end {
-                    continue;
-                }
-                for fix in &diagnostic.fixes {
-                    let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
-                    for edit in &fix.edits {
-                        if let Some(location) = snapshot.location(edit.span, &uri) {
-                            changes
-                                .entry(location.uri)
-                                .or_default()
-                                .push(TextEdit::new(location.range, edit.replacement.clone()));
-                        }
-                    }
-                    actions.push(CodeActionOrCommand::CodeAction(CodeAction {
-                        title: fix.title.clone(),
-                        kind: Some(CodeActionKind::QUICKFIX),
-                        diagnostics: Some(vec![convert::diagnostic(
-                            &snapshot.analysis,
-                            diagnostic,
-                            &uri,
-                            snapshot.encoding,
-                        )]),
-                        edit: Some(WorkspaceEdit::new(changes)),
-                        is_preferred: Some(fix.safe),
-                        ..CodeAction::default()
-                    }));
-                }
+            if wants(&CodeActionKind::QUICKFIX) {
+                actions.extend(raykit_ide::quick_fixes(&snapshot.analysis, findings, range));
             }
-            Ok(Some(actions))
+            if wants(&CodeActionKind::SOURCE_FIX_ALL) {
+                actions.extend(raykit_ide::fix_all(findings));
+            }
+            Ok(Some(
+                actions
+                    .into_iter()
+                    .map(|action| {
+                        CodeActionOrCommand::CodeAction(code_action(&snapshot, &uri, action))
+                    })
+                    .collect(),
+            ))
         })
     }
 
