@@ -550,3 +550,59 @@ fn define_surface_and_fix_all_actions() {
     );
     server.stop();
 }
+
+#[test]
+fn preview_renders_the_buffer_and_a_newer_edit_cancels_it() {
+    let text = "eyep 0 -8 2\nlookp 0 0 0\nscreen 320 240\nlight 1 point 5 -5 5\nsphere 1 0 0 0\n";
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, text);
+    server.diagnostics(URI, 1);
+    let preview = server.request(
+        "workspace/executeCommand",
+        json!({"command": "raykit.renderPreview", "arguments": [URI, {"width": 64}]}),
+    );
+    let result = &preview["result"];
+    assert_eq!(result["width"], 64, "{preview}");
+    assert_eq!(result["height"], 48, "the scene's aspect");
+    use base64::Engine as _;
+    let png = base64::engine::general_purpose::STANDARD
+        .decode(result["png"].as_str().unwrap())
+        .unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+
+    // A big preview, then an edit at once: the render is cancelled.
+    let id = 9000;
+    server.send(json!({"jsonrpc": "2.0", "id": id, "method": "workspace/executeCommand",
+                       "params": {"command": "raykit.renderPreview", "arguments": [URI, {"width": 4096, "height": 4096}]}}));
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    server.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": text}]}),
+    );
+    let deadline = Instant::now() + PATIENCE;
+    let cancelled = loop {
+        let message = server.next(deadline);
+        if message["id"] == id {
+            break message;
+        }
+        server.pending.push(message);
+    };
+    assert_eq!(cancelled["error"]["code"], -32800, "{cancelled}");
+
+    server.open("file:///tmp/raykit-lsp-test/broken.ray", "sphere 1 0 0\n");
+    server.diagnostics("file:///tmp/raykit-lsp-test/broken.ray", 1);
+    let broken = server.request(
+        "workspace/executeCommand",
+        json!({"command": "raykit.renderPreview", "arguments": ["file:///tmp/raykit-lsp-test/broken.ray"]}),
+    );
+    assert!(broken["result"]["png"].is_null());
+    assert!(
+        broken["result"]["errors"][0]
+            .as_str()
+            .unwrap()
+            .contains("4 numbers, found 3"),
+        "{broken}"
+    );
+    server.stop();
+}

@@ -36,6 +36,9 @@ struct Document {
     /// a newer one runs.
     analysis: Option<Arc<Analysed>>,
     analysing: bool,
+    /// The preview render running for this document, if any: a newer edit
+    /// or preview request cancels it.
+    preview: Option<raykit_render::CancelToken>,
 }
 
 struct State {
@@ -76,6 +79,13 @@ impl Snapshot {
         Some(Location::new(uri, self.range(span)))
     }
 }
+
+/// `workspace/executeCommand` with `[uri, {width, height}]` (the size is
+/// optional; a width alone keeps the scene's aspect): renders the
+/// document's newest analysed text as a preview and answers
+/// `{png: base64, width, height, warnings}`, or `{png: null, errors}` when
+/// the scene cannot be drawn. A newer edit or preview cancels a running one.
+pub const PREVIEW_COMMAND: &str = "raykit.renderPreview";
 
 const SEMANTIC_TYPES: [SemanticTokenType; 9] = [
     SemanticTokenType::KEYWORD,
@@ -315,6 +325,58 @@ fn analysis_options(config: &raykit_config::LoadedConfig) -> AnalysisOptions {
         })
         .collect();
     options
+}
+
+/// Renders a preview of an analysed scene; see [`PREVIEW_COMMAND`].
+fn preview(
+    analysed: &Analysed,
+    size: &serde_json::Value,
+    cancel: raykit_render::CancelToken,
+) -> std::result::Result<serde_json::Value, raykit_render::RenderError> {
+    use base64::Engine as _;
+    let errors: Vec<String> = analysed
+        .findings
+        .iter()
+        .filter(|finding| finding.is_error())
+        .map(|finding| finding.message.clone())
+        .collect();
+    if !errors.is_empty() {
+        return Ok(serde_json::json!({ "png": null, "errors": errors }));
+    }
+    let scene = &analysed.scene.scene;
+    let [screen_x, screen_y] = scene.render.screen.value.map(|v| v.max(1) as u32);
+    let dimension = |key: &str| size[key].as_u64().map(|v| v.clamp(1, 4096) as u32);
+    let width = dimension("width").unwrap_or(256);
+    let height = dimension("height").unwrap_or_else(|| {
+        (u64::from(width) * u64::from(screen_y) / u64::from(screen_x)).max(1) as u32
+    });
+    let folder = analysed
+        .db
+        .get(analysed.root)
+        .path
+        .as_ref()
+        .and_then(|p| p.parent().map(Path::to_path_buf));
+    let options = raykit_render::RenderOptions {
+        size: Some([width, height]),
+        preview: true,
+        resources: raykit_render::Resources::new(folder.into_iter().collect()),
+        cancel,
+        ..raykit_render::RenderOptions::default()
+    };
+    let rendered = raykit_render::render(scene, &options, &|_, _| {})?;
+    let png = rendered.image.encode_png().map_err(|reason| {
+        raykit_render::RenderError::Invalid(vec![raykit_diagnostics::Diagnostic::error(
+            "preview",
+            Span::default(),
+            reason,
+        )])
+    })?;
+    Ok(serde_json::json!({
+        "png": base64::engine::general_purpose::STANDARD.encode(png),
+        "width": rendered.image.width,
+        "height": rendered.image.height,
+        "warnings": rendered.diagnostics.iter().map(|d| d.message.clone()).collect::<Vec<_>>(),
+    }))
 }
 
 /// Runs a request's work so that a panic in it becomes an error response
@@ -557,6 +619,10 @@ impl LanguageServer for Backend {
                 workspace_symbol_provider: Some(OneOf::Left(true)),
                 document_formatting_provider: Some(OneOf::Left(true)),
                 document_range_formatting_provider: Some(OneOf::Left(true)),
+                execute_command_provider: Some(ExecuteCommandOptions {
+                    commands: vec![PREVIEW_COMMAND.to_owned()],
+                    ..ExecuteCommandOptions::default()
+                }),
                 semantic_tokens_provider: Some(
                     SemanticTokensServerCapabilities::SemanticTokensOptions(
                         SemanticTokensOptions {
@@ -588,6 +654,7 @@ impl LanguageServer for Backend {
                 version: document.version,
                 analysis: None,
                 analysing: false,
+                preview: None,
             },
         );
         self.analyze_and_publish(document.uri).await;
@@ -605,6 +672,9 @@ impl LanguageServer for Backend {
                 apply_change(&mut document.text, change, encoding);
             }
             document.version = params.text_document.version;
+            if let Some(render) = document.preview.take() {
+                render.cancel();
+            }
         }
         self.analyze_and_publish(uri).await;
     }
@@ -1055,6 +1125,58 @@ impl LanguageServer for Backend {
         params: DocumentRangeFormattingParams,
     ) -> Result<Option<Vec<TextEdit>>> {
         self.format_document(&params.text_document.uri, Some(params.range))
+    }
+
+    async fn execute_command(
+        &self,
+        params: ExecuteCommandParams,
+    ) -> Result<Option<serde_json::Value>> {
+        if params.command != PREVIEW_COMMAND {
+            return Err(jsonrpc::Error::invalid_params(format!(
+                "no command `{}`",
+                params.command
+            )));
+        }
+        let uri: Uri = params
+            .arguments
+            .first()
+            .and_then(|uri| uri.as_str())
+            .and_then(|uri| uri.parse().ok())
+            .ok_or_else(|| {
+                jsonrpc::Error::invalid_params("the first argument must be a document URI")
+            })?;
+        let size = params.arguments.get(1).cloned().unwrap_or_default();
+        let (analysis, cancel) = {
+            let mut state = self.state();
+            let Some(document) = state.documents.get_mut(&uri) else {
+                return Err(jsonrpc::Error::invalid_params("that document is not open"));
+            };
+            let Some(analysis) = document.analysis.clone() else {
+                return Err(jsonrpc::Error::invalid_params(
+                    "that document has not been analysed yet",
+                ));
+            };
+            let cancel = raykit_render::CancelToken::default();
+            if let Some(older) = document.preview.replace(cancel.clone()) {
+                older.cancel();
+            }
+            (analysis, cancel)
+        };
+        let rendered = tokio::task::spawn_blocking(move || preview(&analysis, &size, cancel)).await;
+        match rendered {
+            Ok(Ok(answer)) => Ok(Some(answer)),
+            Ok(Err(raykit_render::RenderError::Cancelled)) => {
+                Err(jsonrpc::Error::request_cancelled())
+            }
+            Ok(Err(raykit_render::RenderError::Invalid(problems))) => Ok(Some(serde_json::json!({
+                "png": null,
+                "errors": problems.iter().map(|d| d.message.clone()).collect::<Vec<_>>(),
+            }))),
+            Err(failure) => Err(jsonrpc::Error {
+                message: format!("the preview failed: {failure}").into(),
+                ..jsonrpc::Error::internal_error()
+            }),
+        }
     }
 
     async fn semantic_tokens_full(
