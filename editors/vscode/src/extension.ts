@@ -2,6 +2,7 @@
 // restarts it with a back-off when it dies. Everything about the language
 // comes from the server.
 import { execFile } from "node:child_process";
+import * as path from "node:path";
 import * as vscode from "vscode";
 import {
   CloseAction,
@@ -10,6 +11,7 @@ import {
   LanguageClientOptions,
   ServerOptions,
 } from "vscode-languageclient/node";
+import { Preview } from "./preview";
 
 const MINIMUM_VERSION = [0, 1, 0];
 const RESTART_DELAYS_MS = [500, 2000, 8000, 30000];
@@ -90,10 +92,48 @@ async function restart(output: vscode.LogOutputChannel): Promise<void> {
   await start(output);
 }
 
+async function renderToPng(output: vscode.LogOutputChannel): Promise<void> {
+  const document = vscode.window.activeTextEditor?.document;
+  if (!document || document.languageId !== "rayshade") {
+    void vscode.window.showErrorMessage("Raykit: open a Rayshade scene first.");
+    return;
+  }
+  const target = await vscode.window.showSaveDialog({
+    defaultUri: vscode.Uri.file(document.uri.fsPath.replace(/\.ray$/, ".png")),
+    filters: { "PNG image": ["png"] },
+  });
+  if (!target) {
+    return;
+  }
+  await document.save();
+  execFile(
+    binary(),
+    ["render", document.uri.fsPath, "-o", target.fsPath],
+    { cwd: path.dirname(document.uri.fsPath) },
+    (error, _stdout, stderr) => {
+      if (error) {
+        output.error(stderr);
+        void vscode.window.showErrorMessage(`Raykit: the render failed: ${stderr.split("\n")[0]}`);
+      } else {
+        void vscode.window.showInformationMessage(`Raykit: wrote ${target.fsPath}`);
+      }
+    },
+  );
+}
+
 export async function activate(context: vscode.ExtensionContext): Promise<void> {
   const output = vscode.window.createOutputChannel("Raykit", { log: true });
+  const preview = new Preview(() => client);
   context.subscriptions.push(
     output,
+    vscode.commands.registerCommand("raykit.showPreview", () => preview.show(context)),
+    vscode.commands.registerCommand("raykit.renderToPng", () => renderToPng(output)),
+    vscode.workspace.onDidChangeTextDocument((event) => {
+      if (event.document === vscode.window.activeTextEditor?.document) {
+        preview.schedule();
+      }
+    }),
+    vscode.window.onDidChangeActiveTextEditor(() => preview.schedule(0)),
     vscode.commands.registerCommand("raykit.restartServer", () => {
       crashes = 0;
       return restart(output);
