@@ -2,7 +2,9 @@
 
 mod check;
 mod fmt;
+mod lsp;
 mod render;
+mod report;
 mod rule;
 
 use std::path::PathBuf;
@@ -32,6 +34,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Explain a lint rule, or list them all.
     Rule(rule::RuleArgs),
+    /// Run the language server on standard input and output.
+    Lsp,
 }
 
 /// What the preprocessor is told, as cpp would be.
@@ -63,5 +67,6 @@ fn main() -> ExitCode {
         Command::Fmt(args) => fmt::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Rule(args) => rule::run(&args),
+        Command::Lsp => lsp::run(),
     }
 }
