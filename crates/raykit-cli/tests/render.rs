@@ -1,0 +1,229 @@
+//! `raykit render` as a user runs it: outputs, sizes, limits, stereo, and
+//! no file left behind when rendering fails.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn raykit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_raykit"))
+        .arg("render")
+        .args(args)
+        .output()
+        .expect("raykit runs")
+}
+
+fn text(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr)
+}
+
+struct Dir(tempfile::TempDir);
+
+impl Dir {
+    fn new() -> Dir {
+        Dir(tempfile::tempdir().unwrap())
+    }
+
+    fn file(&self, name: &str, contents: &str) -> String {
+        let path = self.0.path().join(name);
+        std::fs::write(&path, contents).unwrap();
+        path.display().to_string()
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.path().join(name)
+    }
+
+    /// Every file in the folder, to see that nothing temporary is left.
+    fn names(&self) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(self.0.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+}
+
+const SCENE: &str = "eyep 0 -8 0 light 1 point 0 -8 5\nsphere 1 0 0 0\n";
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let number = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    (number(16), number(20))
+}
+
+#[test]
+fn renders_a_png_of_the_size_asked() {
+    let dir = Dir::new();
+    let scene = dir.file("s.ray", SCENE);
+    let out = dir.path("out.png");
+    let output = raykit(&[&scene, "-o", out.to_str().unwrap(), "--size", "16x8"]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert_eq!(png_size(&out), (16, 8));
+    assert_eq!(dir.names(), ["out.png", "s.ray"]);
+}
+
+#[test]
+fn a_width_alone_takes_the_screens_aspect() {
+    let dir = Dir::new();
+    let scene = dir.file("s.ray", &format!("screen 200 100\n{SCENE}"));
+    let out = dir.path("out.png");
+    let output = raykit(&[
+        &scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "20",
+        "--preview",
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert_eq!(png_size(&out), (20, 10));
+}
+
+#[test]
+fn ppm_output_by_extension() {
+    let dir = Dir::new();
+    let scene = dir.file("s.ray", SCENE);
+    let out = dir.path("out.ppm");
+    let output = raykit(&[
+        &scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "4x3",
+        "--samples",
+        "1",
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    let bytes = std::fs::read(&out).unwrap();
+    assert!(bytes.starts_with(b"P6\n4 3\n255\n"));
+    assert_eq!(bytes.len(), 11 + 4 * 3 * 3);
+}
+
+#[test]
+fn failures_leave_no_file_and_keep_an_old_one() {
+    let dir = Dir::new();
+    let scene = dir.file("s.ray", SCENE);
+    let out = dir.path("out.png");
+    std::fs::write(&out, b"old").unwrap();
+    let output = raykit(&[
+        &scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "100x100",
+        "--max-pixels",
+        "50",
+    ]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(
+        text(&output).contains("limit of 50 pixels"),
+        "{}",
+        text(&output)
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), b"old");
+    let broken = dir.file("broken.ray", "sphere 1 0 0\n");
+    let output = raykit(&[&broken, "-o", dir.path("new.png").to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(!dir.path("new.png").exists());
+    assert_eq!(dir.names(), ["broken.ray", "out.png", "s.ray"]);
+}
+
+#[test]
+fn stereo_needs_a_separation_and_takes_one_from_the_command_line() {
+    let dir = Dir::new();
+    let scene = dir.file("s.ray", SCENE);
+    let out = dir.path("out.png");
+    let out = out.to_str().unwrap();
+    let output = raykit(&[&scene, "-o", out, "--size", "8x8", "--eye", "left"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        text(&output).contains("eye separation"),
+        "{}",
+        text(&output)
+    );
+    for args in [["--eye", "right"], ["--stereo", "anaglyph"]] {
+        let output = raykit(&[
+            &scene, "-o", out, "--size", "8x8", "--eyesep", "0.5", args[0], args[1],
+        ]);
+        assert!(output.status.success(), "{}", text(&output));
+    }
+}
+
+#[test]
+fn outfile_is_used_only_when_asked() {
+    let dir = Dir::new();
+    let target = dir.path("from-scene.png");
+    let scene = dir.file("s.ray", &format!("outfile from-scene.png\n{SCENE}"));
+    // As rayshade, the name is taken from the working directory.
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_raykit"))
+            .arg("render")
+            .args(args)
+            .current_dir(dir.0.path())
+            .output()
+            .unwrap()
+    };
+    let output = run(&[&scene, "--size", "4x4"]);
+    assert_eq!(output.status.code(), Some(2), "{}", text(&output));
+    assert!(!target.exists());
+    let output = run(&[&scene, "--size", "4x4", "--honor-outfile"]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert!(target.exists());
+}
+
+#[test]
+fn defines_reach_the_scene_and_undrawn_things_are_reported() {
+    let dir = Dir::new();
+    let scene = dir.file(
+        "s.ray",
+        "#ifdef BIG\nsphere 1 0 0 0 texture sky 1 1 1 1 1 1\n#endif\n",
+    );
+    let out = dir.path("out.png");
+    let output = raykit(&[
+        &scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "4x4",
+        "-D",
+        "BIG",
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert!(
+        text(&output).contains("does not draw the `sky` texture"),
+        "{}",
+        text(&output)
+    );
+}
+
+#[test]
+fn compat_rayshade4_moves_the_default_eye() {
+    let dir = Dir::new();
+    // Without eyep: the Guide's eye at y = -8 sees a sphere of radius 3.2
+    // fill more of the picture than rayshade 4.0's at y = -10.
+    let scene = dir.file(
+        "s.ray",
+        "light 1 directional 0 -1 0\nsurface w ambient 1 1 1\nsphere w 3 0 0 0\n",
+    );
+    let mut coverage = Vec::new();
+    for compat in ["guide", "rayshade4"] {
+        let out = dir.path(&format!("{compat}.ppm"));
+        let output = raykit(&[
+            &scene,
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "32x32",
+            "--samples",
+            "1",
+            "--compat",
+            compat,
+        ]);
+        assert!(output.status.success(), "{}", text(&output));
+        let bytes = std::fs::read(&out).unwrap();
+        coverage.push(bytes[13..].iter().filter(|b| **b > 128).count());
+    }
+    assert!(coverage[0] > coverage[1], "{coverage:?}");
+}

@@ -1,0 +1,957 @@
+//! The primitives' geometry in their own space: where a ray meets them and
+//! the outward normal there.
+//!
+//! Each shape is prepared once from the scene's [`Primitive`] (normals
+//! normalised, frames built) so that an intersection does no set-up work.
+//! A degenerate primitive (zero radius, collinear triangle, zero normal)
+//! becomes a shape that nothing hits, as it draws nothing in rayshade.
+
+use glam::{DVec2, DVec3};
+use raykit_scene::Primitive;
+
+use crate::ray::{Aabb, Ray};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeHit {
+    pub t: f64,
+    /// Outward (for closed shapes) and of unit length, in the shape's space.
+    pub normal: DVec3,
+    /// Surface coordinates for textures that map by uv.
+    pub uv: DVec2,
+}
+
+/// A cone frustum or (equal radii) a cylinder, open at both ends as in
+/// rayshade.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cone {
+    base: DVec3,
+    /// Unit vector from base to apex.
+    axis: DVec3,
+    length: f64,
+    base_radius: f64,
+    /// How much the radius grows per unit along the axis.
+    slope: f64,
+    /// Two unit vectors across the axis, for uv.
+    across: [DVec3; 2],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Triangle {
+    vertices: [DVec3; 3],
+    edges: [DVec3; 2],
+    normal: DVec3,
+    /// Per-vertex normals for Phong shading.
+    vertex_normals: Option<[DVec3; 3]>,
+    uvs: Option<[DVec2; 3]>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polygon {
+    vertices: Box<[DVec3]>,
+    normal: DVec3,
+    /// The two axes the polygon is projected onto for the inside test:
+    /// those other than its normal's largest component.
+    axes: [usize; 2],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Torus {
+    center: DVec3,
+    /// Unit axis of the ring.
+    up: DVec3,
+    across: [DVec3; 2],
+    swept_radius: f64,
+    tube_radius: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Sphere {
+        center: DVec3,
+        radius: f64,
+    },
+    Box {
+        low: DVec3,
+        high: DVec3,
+    },
+    Plane {
+        point: DVec3,
+        normal: DVec3,
+    },
+    Disc {
+        center: DVec3,
+        normal: DVec3,
+        radius: f64,
+    },
+    Cone(Cone),
+    Torus(Torus),
+    Triangle(Box<Triangle>),
+    Polygon(Polygon),
+    Blob(Blob),
+    Heightfield(std::sync::Arc<Heightfield>),
+    /// A degenerate primitive: drawn as nothing.
+    Nothing,
+}
+
+/// A primitive whose geometry is in a file, which the caller reads.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct NeedsFile;
+
+/// Two unit vectors perpendicular to `axis` (unit) and to each other.
+pub fn perpendiculars(axis: DVec3) -> [DVec3; 2] {
+    let (a, b) = axis.any_orthonormal_pair();
+    [a, b]
+}
+
+impl Shape {
+    /// The shape of every primitive but a heightfield, whose altitudes are
+    /// read by [`crate::Resources::heightfield`].
+    pub fn from_primitive(primitive: &Primitive) -> Result<Shape, NeedsFile> {
+        Ok(match primitive {
+            Primitive::Sphere { radius, center } if radius.abs() > 0.0 => Shape::Sphere {
+                center: *center,
+                radius: radius.abs(),
+            },
+            Primitive::Box { low, high } => Shape::Box {
+                low: low.min(*high),
+                high: low.max(*high),
+            },
+            Primitive::Plane { point, normal } => match normal.try_normalize() {
+                Some(normal) => Shape::Plane {
+                    point: *point,
+                    normal,
+                },
+                None => Shape::Nothing,
+            },
+            Primitive::Disc {
+                radius,
+                center,
+                normal,
+            } => match normal.try_normalize() {
+                Some(normal) => Shape::Disc {
+                    center: *center,
+                    normal,
+                    radius: radius.abs(),
+                },
+                None => Shape::Nothing,
+            },
+            Primitive::Cylinder { radius, base, apex } => cone(*base, *radius, *apex, *radius),
+            Primitive::Cone {
+                base_radius,
+                base,
+                apex_radius,
+                apex,
+            } => cone(*base, *base_radius, *apex, *apex_radius),
+            Primitive::Torus {
+                swept_radius,
+                tube_radius,
+                center,
+                up,
+            } => match up.try_normalize() {
+                Some(up) if *tube_radius > 0.0 => Shape::Torus(Torus {
+                    center: *center,
+                    up,
+                    across: perpendiculars(up),
+                    swept_radius: *swept_radius,
+                    tube_radius: *tube_radius,
+                }),
+                _ => Shape::Nothing,
+            },
+            Primitive::Triangle { vertices } => triangle(*vertices, None, None),
+            Primitive::PhongTriangle(t) => triangle(t.vertices, Some(t.normals), None),
+            Primitive::TriangleUv(t) => triangle(t.vertices, Some(t.normals), Some(t.uvs)),
+            Primitive::Polygon { vertices } => polygon(vertices),
+            Primitive::Blob {
+                threshold,
+                elements,
+            } => blob(*threshold, elements),
+            Primitive::Heightfield { .. } => return Err(NeedsFile),
+            Primitive::Sphere { .. } => Shape::Nothing,
+        })
+    }
+
+    /// The box around the shape; `None` when it is unbounded (a plane).
+    pub fn bounds(&self) -> Option<Aabb> {
+        Some(match self {
+            Shape::Sphere { center, radius } => Aabb {
+                min: *center - DVec3::splat(*radius),
+                max: *center + DVec3::splat(*radius),
+            },
+            Shape::Box { low, high } => Aabb {
+                min: *low,
+                max: *high,
+            },
+            Shape::Plane { .. } => return None,
+            Shape::Disc {
+                center,
+                normal,
+                radius,
+            } => {
+                // The disc's extent along each axis is r * sqrt(1 - n_i^2).
+                let extent = (DVec3::ONE - *normal * *normal).max(DVec3::ZERO);
+                let extent =
+                    DVec3::new(extent.x.sqrt(), extent.y.sqrt(), extent.z.sqrt()) * *radius;
+                Aabb {
+                    min: *center - extent,
+                    max: *center + extent,
+                }
+            }
+            Shape::Cone(c) => {
+                let apex = c.base + c.axis * c.length;
+                let radius = c.base_radius.max(c.base_radius + c.slope * c.length);
+                Aabb::from_points([c.base, apex]).padded(radius)
+            }
+            Shape::Torus(t) => {
+                Aabb::from_points([t.center]).padded(t.swept_radius.abs() + t.tube_radius)
+            }
+            Shape::Triangle(t) => Aabb::from_points(t.vertices),
+            Shape::Polygon(p) => Aabb::from_points(p.vertices.iter().copied()),
+            Shape::Heightfield(h) => h.bounds(),
+            Shape::Blob(b) => b.elements.iter().fold(Aabb::EMPTY, |all, e| {
+                all.union(Aabb::from_points([e.center]).padded(e.radius))
+            }),
+            Shape::Nothing => Aabb::EMPTY,
+        })
+    }
+
+    /// The nearest hit with `t` in `(t_min, t_max)`.
+    pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        match self {
+            Shape::Sphere { center, radius } => sphere_hit(*center, *radius, ray, t_min, t_max),
+            Shape::Box { low, high } => box_hit(*low, *high, ray, t_min, t_max),
+            Shape::Plane { point, normal } => {
+                let t = plane_t(*point, *normal, ray)?;
+                (t > t_min && t < t_max).then(|| {
+                    let p = ray.at(t);
+                    ShapeHit {
+                        t,
+                        normal: *normal,
+                        uv: DVec2::new(p.x, p.y),
+                    }
+                })
+            }
+            Shape::Disc {
+                center,
+                normal,
+                radius,
+            } => {
+                let t = plane_t(*center, *normal, ray)?;
+                let offset = ray.at(t) - *center;
+                (t > t_min && t < t_max && offset.length_squared() <= radius * radius).then(|| {
+                    ShapeHit {
+                        t,
+                        normal: *normal,
+                        uv: DVec2::new(offset.length() / radius.max(f64::MIN_POSITIVE), 0.0),
+                    }
+                })
+            }
+            Shape::Cone(cone) => cone.hit(ray, t_min, t_max),
+            Shape::Torus(torus) => torus.hit(ray, t_min, t_max),
+            Shape::Triangle(triangle) => triangle.hit(ray, t_min, t_max),
+            Shape::Polygon(polygon) => polygon.hit(ray, t_min, t_max),
+            Shape::Blob(blob) => blob.hit(ray, t_min, t_max),
+            Shape::Heightfield(field) => field.hit(ray, t_min, t_max),
+            Shape::Nothing => None,
+        }
+    }
+}
+
+fn plane_t(point: DVec3, normal: DVec3, ray: &Ray) -> Option<f64> {
+    let denominator = normal.dot(ray.direction);
+    if denominator == 0.0 {
+        return None;
+    }
+    let t = normal.dot(point - ray.origin) / denominator;
+    t.is_finite().then_some(t)
+}
+
+/// The roots of a t^2 + b t + c, smaller first.
+fn quadratic(a: f64, b: f64, c: f64) -> Option<(f64, f64)> {
+    if a == 0.0 {
+        if b == 0.0 {
+            return None;
+        }
+        let t = -c / b;
+        return Some((t, t));
+    }
+    let discriminant = b * b - 4.0 * a * c;
+    if discriminant < 0.0 || !discriminant.is_finite() {
+        return None;
+    }
+    // The numerically stable form: no cancellation between b and the root.
+    let q = -0.5 * (b + b.signum() * discriminant.sqrt());
+    let (r0, r1) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
+    Some((r0.min(r1), r0.max(r1)))
+}
+
+fn sphere_hit(center: DVec3, radius: f64, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+    let offset = ray.origin - center;
+    let a = ray.direction.length_squared();
+    let b = 2.0 * offset.dot(ray.direction);
+    let c = offset.length_squared() - radius * radius;
+    let (t0, t1) = quadratic(a, b, c)?;
+    let t = [t0, t1].into_iter().find(|t| *t > t_min && *t < t_max)?;
+    let normal = (ray.at(t) - center) / radius;
+    let uv = DVec2::new(
+        normal.y.atan2(normal.x) / std::f64::consts::TAU + 0.5,
+        normal.z.clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
+    );
+    Some(ShapeHit { t, normal, uv })
+}
+
+fn box_hit(low: DVec3, high: DVec3, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+    let inverse = ray.direction.recip();
+    let t0 = (low - ray.origin) * inverse;
+    let t1 = (high - ray.origin) * inverse;
+    let near = t0.min(t1);
+    let far = t0.max(t1);
+    let t_near = near.max_element();
+    let t_far = far.min_element();
+    if t_near > t_far {
+        return None;
+    }
+    // Entering (from outside) or, from inside, leaving.
+    let (t, faces) = if t_near > t_min && t_near < t_max {
+        (t_near, near)
+    } else if t_far > t_min && t_far < t_max {
+        (t_far, far)
+    } else {
+        return None;
+    };
+    let axis = (0..3).find(|i| faces[*i] == t).unwrap_or({
+        if faces.x >= faces.y && faces.x >= faces.z {
+            0
+        } else if faces.y >= faces.z {
+            1
+        } else {
+            2
+        }
+    });
+    let mut normal = DVec3::ZERO;
+    // Outward: towards the side of the box the hit point is on.
+    let p = ray.at(t);
+    let mid = (low + high) * 0.5;
+    normal[axis] = if p[axis] >= mid[axis] { 1.0 } else { -1.0 };
+    let size = (high - low).max(DVec3::splat(f64::MIN_POSITIVE));
+    let local = (p - low) / size;
+    let (u, v) = match axis {
+        0 => (local.y, local.z),
+        1 => (local.x, local.z),
+        _ => (local.x, local.y),
+    };
+    Some(ShapeHit {
+        t,
+        normal,
+        uv: DVec2::new(u, v),
+    })
+}
+
+fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64) -> Shape {
+    let axis = apex - base;
+    let length = axis.length();
+    match axis.try_normalize() {
+        Some(axis) if length > 0.0 && (base_radius != 0.0 || apex_radius != 0.0) => {
+            Shape::Cone(Cone {
+                base,
+                axis,
+                length,
+                base_radius: base_radius.abs(),
+                slope: (apex_radius.abs() - base_radius.abs()) / length,
+                across: perpendiculars(axis),
+            })
+        }
+        _ => Shape::Nothing,
+    }
+}
+
+impl Cone {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        let offset = ray.origin - self.base;
+        let along_origin = offset.dot(self.axis);
+        let along_direction = ray.direction.dot(self.axis);
+        let radial_origin = offset - self.axis * along_origin;
+        let radial_direction = ray.direction - self.axis * along_direction;
+        let k = self.slope;
+        let radius_at_origin = self.base_radius + k * along_origin;
+        let a = radial_direction.length_squared() - k * k * along_direction * along_direction;
+        let b =
+            2.0 * (radial_origin.dot(radial_direction) - k * along_direction * radius_at_origin);
+        let c = radial_origin.length_squared() - radius_at_origin * radius_at_origin;
+        let (t0, t1) = quadratic(a, b, c)?;
+        [t0, t1].into_iter().find_map(|t| {
+            if !(t > t_min && t < t_max) {
+                return None;
+            }
+            let height = along_origin + t * along_direction;
+            // Within the frustum, and on its own nappe (not the mirror cone
+            // beyond the point where the radius would be negative).
+            if height < 0.0 || height > self.length || self.base_radius + k * height < 0.0 {
+                return None;
+            }
+            let radial = (radial_origin + radial_direction * t).try_normalize()?;
+            let normal = (radial - self.axis * k).normalize();
+            let angle = radial.dot(self.across[1]).atan2(radial.dot(self.across[0]));
+            Some(ShapeHit {
+                t,
+                normal,
+                uv: DVec2::new(angle / std::f64::consts::TAU + 0.5, height / self.length),
+            })
+        })
+    }
+}
+
+fn triangle(
+    vertices: [DVec3; 3],
+    vertex_normals: Option<[DVec3; 3]>,
+    uvs: Option<[DVec2; 3]>,
+) -> Shape {
+    let edges = [vertices[1] - vertices[0], vertices[2] - vertices[0]];
+    let Some(normal) = edges[0].cross(edges[1]).try_normalize() else {
+        return Shape::Nothing;
+    };
+    let vertex_normals =
+        vertex_normals.map(|normals| normals.map(|n| n.try_normalize().unwrap_or(normal)));
+    // rayshade orients a Phong triangle's face by its vertex normals.
+    let normal = match vertex_normals {
+        Some(n) if (n[0] + n[1] + n[2]).dot(normal) < 0.0 => -normal,
+        _ => normal,
+    };
+    Shape::Triangle(Box::new(Triangle {
+        vertices,
+        edges,
+        normal,
+        vertex_normals,
+        uvs,
+    }))
+}
+
+impl Triangle {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        let (t, b1, b2) = moller_trumbore(self.vertices[0], self.edges, ray, t_min, t_max)?;
+        let b0 = 1.0 - b1 - b2;
+        let normal = match &self.vertex_normals {
+            Some(n) => (n[0] * b0 + n[1] * b1 + n[2] * b2)
+                .try_normalize()
+                .unwrap_or(self.normal),
+            None => self.normal,
+        };
+        let uv = match &self.uvs {
+            Some(uv) => uv[0] * b0 + uv[1] * b1 + uv[2] * b2,
+            None => DVec2::new(b1, b2),
+        };
+        Some(ShapeHit { t, normal, uv })
+    }
+}
+
+/// Where a ray meets the triangle at `origin` spanned by `edges`: the
+/// distance and the barycentric weights of the second and third vertices
+/// (Möller–Trumbore).
+fn moller_trumbore(
+    origin: DVec3,
+    edges: [DVec3; 2],
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+) -> Option<(f64, f64, f64)> {
+    let p = ray.direction.cross(edges[1]);
+    let determinant = edges[0].dot(p);
+    if determinant == 0.0 || !determinant.is_finite() {
+        return None;
+    }
+    let inverse = 1.0 / determinant;
+    let s = ray.origin - origin;
+    let b1 = s.dot(p) * inverse;
+    if !(0.0..=1.0).contains(&b1) {
+        return None;
+    }
+    let q = s.cross(edges[0]);
+    let b2 = ray.direction.dot(q) * inverse;
+    if b2 < 0.0 || b1 + b2 > 1.0 {
+        return None;
+    }
+    let t = edges[1].dot(q) * inverse;
+    (t > t_min && t < t_max).then_some((t, b1, b2))
+}
+
+/// Altitudes at or below this leave their triangles out (height.tex).
+const HEIGHTFIELD_HOLE: f32 = -1000.0;
+
+/// A square grid of altitudes over the unit square, drawn as two triangles
+/// per cell and traversed cell by cell along the ray.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Heightfield {
+    size: usize,
+    /// Row by row from y = 0, `size` values each.
+    heights: Box<[f32]>,
+    low: f64,
+    high: f64,
+}
+
+impl Heightfield {
+    /// Reads the heightfield file format: a 32-bit size, then size^2
+    /// 32-bit floats, in this machine's byte order (as rayshade writes it).
+    pub fn parse(bytes: &[u8]) -> Result<Heightfield, String> {
+        let size = bytes
+            .get(..4)
+            .map(|b| i32::from_ne_bytes(b.try_into().expect("4 bytes")))
+            .ok_or("the file is shorter than its size field")?;
+        if !(2..=8192).contains(&size) {
+            return Err(format!(
+                "a size of {size} is not one raykit reads (2 to 8192)"
+            ));
+        }
+        let size = size as usize;
+        let data = &bytes[4..];
+        if data.len() < size * size * 4 {
+            return Err(format!(
+                "a size of {size} needs {} altitudes; the file has {}",
+                size * size,
+                data.len() / 4
+            ));
+        }
+        let heights: Box<[f32]> = data[..size * size * 4]
+            .chunks_exact(4)
+            .map(|b| f32::from_ne_bytes(b.try_into().expect("4 bytes")))
+            .map(|h| if h.is_finite() { h } else { HEIGHTFIELD_HOLE })
+            .collect();
+        let drawn = heights.iter().filter(|h| **h > HEIGHTFIELD_HOLE);
+        let low = drawn.clone().fold(f32::INFINITY, |m, h| m.min(*h));
+        let high = drawn.fold(f32::NEG_INFINITY, |m, h| m.max(*h));
+        Ok(Heightfield {
+            size,
+            heights,
+            low: f64::from(low),
+            high: f64::from(high),
+        })
+    }
+
+    fn vertex(&self, i: usize, j: usize) -> Option<DVec3> {
+        let h = self.heights[j * self.size + i];
+        let scale = 1.0 / (self.size - 1) as f64;
+        (h > HEIGHTFIELD_HOLE).then(|| DVec3::new(i as f64 * scale, j as f64 * scale, f64::from(h)))
+    }
+
+    fn bounds(&self) -> Aabb {
+        Aabb {
+            min: DVec3::new(0.0, 0.0, self.low),
+            max: DVec3::new(1.0, 1.0, self.high),
+        }
+    }
+
+    fn cell_hit(&self, i: usize, j: usize, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        let corners = [
+            self.vertex(i, j),
+            self.vertex(i + 1, j),
+            self.vertex(i + 1, j + 1),
+            self.vertex(i, j + 1),
+        ];
+        let mut nearest: Option<ShapeHit> = None;
+        for [a, b, c] in [[0, 1, 2], [0, 2, 3]] {
+            let (Some(a), Some(b), Some(c)) = (corners[a], corners[b], corners[c]) else {
+                continue;
+            };
+            let edges = [b - a, c - a];
+            let limit = nearest.map_or(t_max, |h| h.t);
+            if let Some((t, _, _)) = moller_trumbore(a, edges, ray, t_min, limit) {
+                let normal = edges[0].cross(edges[1]).try_normalize()?;
+                let p = ray.at(t);
+                nearest = Some(ShapeHit {
+                    t,
+                    normal,
+                    uv: DVec2::new(p.x, p.y),
+                });
+            }
+        }
+        nearest
+    }
+
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        let bounds = self.bounds();
+        let inverse = ray.direction.recip();
+        let t0 = (bounds.min - ray.origin) * inverse;
+        let t1 = (bounds.max - ray.origin) * inverse;
+        let enter = t0.min(t1).max_element().max(t_min);
+        let leave = t0.max(t1).min_element().min(t_max);
+        // (NaN bounds compare false: no hit.)
+        if enter.partial_cmp(&leave).is_none_or(|o| o.is_gt()) {
+            return None;
+        }
+        // A 2D walk through the cells the ray crosses (Amanatides-Woo).
+        let cells = (self.size - 1) as f64;
+        let start = ray.at(enter);
+        let cell_of = |v: f64| ((v * cells).floor().max(0.0) as usize).min(self.size - 2);
+        let (mut i, mut j) = (cell_of(start.x), cell_of(start.y));
+        let step = |d: f64| if d > 0.0 { 1 } else { -1 };
+        let (step_i, step_j) = (step(ray.direction.x), step(ray.direction.y));
+        // A ray parallel to an axis never crosses that axis's boundaries.
+        let next_boundary = |cell: usize, s: i32, o: f64, inv: f64| {
+            let edge = (cell as f64 + if s > 0 { 1.0 } else { 0.0 }) / cells;
+            let t = (edge - o) * inv;
+            if inv.is_finite() && !t.is_nan() {
+                t
+            } else {
+                f64::INFINITY
+            }
+        };
+        let mut next_i = next_boundary(i, step_i, ray.origin.x, inverse.x);
+        let mut next_j = next_boundary(j, step_j, ray.origin.y, inverse.y);
+        let delta_i = (inverse.x / cells).abs();
+        let delta_j = (inverse.y / cells).abs();
+        for _ in 0..2 * self.size + 2 {
+            let cell_end = next_i.min(next_j).min(leave);
+            if let Some(hit) = self.cell_hit(i, j, ray, t_min, t_max.min(cell_end + 1e-9)) {
+                return Some(hit);
+            }
+            if cell_end >= leave {
+                return None;
+            }
+            if next_i < next_j {
+                i = i
+                    .checked_add_signed(step_i as isize)
+                    .filter(|n| *n < self.size - 1)?;
+                next_i += delta_i;
+            } else {
+                j = j
+                    .checked_add_signed(step_j as isize)
+                    .filter(|n| *n < self.size - 1)?;
+                next_j += delta_j;
+            }
+        }
+        None
+    }
+}
+
+fn polygon(vertices: &[DVec3]) -> Shape {
+    if vertices.len() < 3 {
+        return Shape::Nothing;
+    }
+    // Newell's method: robust for any planar polygon, convex or not.
+    let mut normal = DVec3::ZERO;
+    for (i, a) in vertices.iter().enumerate() {
+        let b = vertices[(i + 1) % vertices.len()];
+        normal += DVec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    let Some(normal) = normal.try_normalize() else {
+        return Shape::Nothing;
+    };
+    let dominant = normal.abs().max_position();
+    let axes = match dominant {
+        0 => [1, 2],
+        1 => [2, 0],
+        _ => [0, 1],
+    };
+    Shape::Polygon(Polygon {
+        vertices: vertices.into(),
+        normal,
+        axes,
+    })
+}
+
+impl Polygon {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        let t = plane_t(self.vertices[0], self.normal, ray)?;
+        if !(t > t_min && t < t_max) {
+            return None;
+        }
+        let p = ray.at(t);
+        let [u, v] = self.axes;
+        let (pu, pv) = (p[u], p[v]);
+        // Even-odd crossing test in the projection.
+        let mut inside = false;
+        let n = self.vertices.len();
+        for i in 0..n {
+            let a = self.vertices[i];
+            let b = self.vertices[(i + n - 1) % n];
+            if (a[v] > pv) != (b[v] > pv) {
+                let crossing = a[u] + (pv - a[v]) * (b[u] - a[u]) / (b[v] - a[v]);
+                if pu < crossing {
+                    inside = !inside;
+                }
+            }
+        }
+        inside.then_some(ShapeHit {
+            t,
+            normal: self.normal,
+            uv: DVec2::new(pu, pv),
+        })
+    }
+}
+
+impl Torus {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        // In the torus's frame, with the ray's direction normalised so that
+        // the quartic's coefficients stay well scaled.
+        let scale = ray.direction.length();
+        if scale == 0.0 || !scale.is_finite() {
+            return None;
+        }
+        let frame =
+            |v: DVec3| DVec3::new(v.dot(self.across[0]), v.dot(self.across[1]), v.dot(self.up));
+        let o = frame(ray.origin - self.center);
+        let d = frame(ray.direction / scale);
+        let (big, small) = (self.swept_radius, self.tube_radius);
+        // (|p|^2 + R^2 - r^2)^2 = 4 R^2 (x^2 + y^2), p = o + s d.
+        let od = o.dot(d);
+        let oo = o.length_squared();
+        let k = oo + big * big - small * small;
+        let four_r2 = 4.0 * big * big;
+        let coefficients = [
+            k * k - four_r2 * (o.x * o.x + o.y * o.y),
+            4.0 * k * od - 2.0 * four_r2 * (o.x * d.x + o.y * d.y),
+            2.0 * k + 4.0 * od * od - four_r2 * (d.x * d.x + d.y * d.y),
+            4.0 * od,
+            1.0,
+        ];
+        // Only where the ray is inside the torus's bounding sphere can it
+        // meet the torus: search there alone.
+        // (Padded: the sphere touches the torus all round its equator.)
+        let bound = (big.abs() + small) * 1.001;
+        let (enter, leave) = quadratic(1.0, 2.0 * od, oo - bound * bound)?;
+        let s = smallest_root_above(
+            &coefficients,
+            (t_min * scale).max(enter),
+            (t_max * scale).min(leave),
+        )?;
+        let p = o + d * s;
+        let ring = DVec3::new(p.x, p.y, 0.0)
+            .try_normalize()
+            .unwrap_or(DVec3::X)
+            * big;
+        let local_normal = (p - ring).try_normalize()?;
+        let normal = self.across[0] * local_normal.x
+            + self.across[1] * local_normal.y
+            + self.up * local_normal.z;
+        Some(ShapeHit {
+            t: s / scale,
+            normal,
+            uv: DVec2::new(
+                p.y.atan2(p.x) / std::f64::consts::TAU + 0.5,
+                local_normal
+                    .z
+                    .atan2(DVec3::new(p.x, p.y, 0.0).length() - big)
+                    / std::f64::consts::TAU
+                    + 0.5,
+            ),
+        })
+    }
+}
+
+/// Spheres of influence whose fields add up; the surface is where the sum
+/// equals the threshold. Each element contributes
+/// `strength * (1 - r^2/R^2)^2` within its radius R, a quartic along a ray,
+/// so between the points where the ray enters or leaves an element the sum
+/// is one quartic to solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Blob {
+    threshold: f64,
+    elements: Box<[raykit_scene::objects::BlobElement]>,
+}
+
+fn blob(threshold: f64, elements: &[raykit_scene::objects::BlobElement]) -> Shape {
+    let elements: Box<[_]> = elements
+        .iter()
+        .filter(|e| e.radius > 0.0 && e.strength != 0.0 && e.center.is_finite())
+        .copied()
+        .collect();
+    if elements.is_empty() {
+        return Shape::Nothing;
+    }
+    Shape::Blob(Blob {
+        threshold,
+        elements,
+    })
+}
+
+impl Blob {
+    /// Where the ray is inside element `e`'s sphere, and the quartic of its
+    /// field along the ray.
+    fn along(
+        &self,
+        e: &raykit_scene::objects::BlobElement,
+        ray: &Ray,
+    ) -> Option<([f64; 2], [f64; 5])> {
+        let offset = ray.origin - e.center;
+        let a = ray.direction.length_squared();
+        let b = 2.0 * offset.dot(ray.direction);
+        let c = offset.length_squared();
+        let r2 = e.radius * e.radius;
+        let (enter, leave) = quadratic(a, b, c - r2)?;
+        let (g0, g1, g2) = (1.0 - c / r2, -b / r2, -a / r2);
+        let s = e.strength;
+        Some((
+            [enter, leave],
+            [
+                s * g0 * g0,
+                s * 2.0 * g0 * g1,
+                s * (g1 * g1 + 2.0 * g0 * g2),
+                s * 2.0 * g1 * g2,
+                s * g2 * g2,
+            ],
+        ))
+    }
+
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        // Walk the segments between consecutive entry and exit points; no
+        // list of them is kept, so the next one is found by a scan.
+        let mut start = t_min;
+        for _ in 0..2 * self.elements.len() + 1 {
+            if start >= t_max {
+                return None;
+            }
+            let mut end = t_max;
+            for e in self.elements.iter() {
+                if let Some(([enter, leave], _)) = self.along(e, ray) {
+                    for t in [enter, leave] {
+                        if t > start && t < end {
+                            end = t;
+                        }
+                    }
+                }
+            }
+            let middle = 0.5 * (start + end);
+            let mut sum = [-self.threshold, 0.0, 0.0, 0.0, 0.0];
+            for e in self.elements.iter() {
+                if let Some(([enter, leave], q)) = self.along(e, ray) {
+                    if enter <= middle && middle <= leave {
+                        for (total, c) in sum.iter_mut().zip(q) {
+                            *total += c;
+                        }
+                    }
+                }
+            }
+            if sum[1..].iter().any(|c| *c != 0.0) {
+                if let Some(t) = smallest_root_above(&sum, start, end) {
+                    let p = ray.at(t);
+                    let mut outward = DVec3::ZERO;
+                    for e in self.elements.iter() {
+                        let d = p - e.center;
+                        let g = 1.0 - d.length_squared() / (e.radius * e.radius);
+                        if g > 0.0 {
+                            outward += d * (e.strength * g / (e.radius * e.radius));
+                        }
+                    }
+                    return Some(ShapeHit {
+                        t,
+                        normal: outward
+                            .try_normalize()
+                            .unwrap_or(-ray.direction.normalize_or_zero()),
+                        uv: DVec2::ZERO,
+                    });
+                }
+            }
+            if end >= t_max {
+                return None;
+            }
+            start = end;
+        }
+        None
+    }
+}
+
+/// The smallest root in `(low, high)` of the polynomial with `coefficients`
+/// (constant term first), found by bracketing sign changes between the
+/// roots of its derivative and refining each by bisection: slower than a
+/// closed form but never loses a root to cancellation.
+fn smallest_root_above(coefficients: &[f64; 5], low: f64, high: f64) -> Option<f64> {
+    let eval = |c: &[f64], x: f64| c.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    // Roots of a quartic are bounded by Cauchy's bound.
+    let lead = coefficients[4];
+    let bound = if lead != 0.0 {
+        1.0 + coefficients[..4]
+            .iter()
+            .fold(0.0f64, |m, c| m.max((c / lead).abs()))
+    } else {
+        f64::INFINITY
+    };
+    let (low, high) = (low.max(-bound), high.min(bound));
+    if low >= high {
+        return None;
+    }
+    let derivative = [
+        coefficients[1],
+        2.0 * coefficients[2],
+        3.0 * coefficients[3],
+        4.0 * coefficients[4],
+    ];
+    let second = [derivative[1], 2.0 * derivative[2], 3.0 * derivative[3]];
+    // Critical points of the derivative (from the quadratic second
+    // derivative), then of the quartic inside each monotone piece of it.
+    let mut breaks = [low, high, high, high, high, high];
+    let mut count = 1;
+    if let Some((a, b)) = quadratic(second[2], second[1], second[0]) {
+        for x in [a, b] {
+            if x > low && x < high {
+                breaks[count] = x;
+                count += 1;
+            }
+        }
+    }
+    breaks[count] = high;
+    count += 1;
+    breaks[..count].sort_by(|a, b| a.total_cmp(b));
+    let mut extremes = [low; 8];
+    let mut extreme_count = 1;
+    for pair in breaks[..count].windows(2) {
+        // The derivative's roots only split the search into monotone
+        // pieces: they need not be exact.
+        if let Some(x) = bisect(&derivative, pair[0], pair[1], 1e-6, &eval) {
+            extremes[extreme_count] = x;
+            extreme_count += 1;
+        }
+    }
+    extremes[extreme_count] = high;
+    extreme_count += 1;
+    extremes[..extreme_count].sort_by(|a, b| a.total_cmp(b));
+    extremes[..extreme_count]
+        .windows(2)
+        .find_map(|pair| bisect(coefficients, pair[0], pair[1], 1e-12, &eval))
+        .filter(|x| *x > low)
+}
+
+/// A root of the polynomial `c` in `[a, b]` where it changes sign, by the
+/// Illinois variant of regula falsi: bracketed like bisection, but
+/// converging superlinearly.
+fn bisect(
+    c: &[f64],
+    mut a: f64,
+    mut b: f64,
+    tolerance: f64,
+    eval: &impl Fn(&[f64], f64) -> f64,
+) -> Option<f64> {
+    let (mut fa, mut fb) = (eval(c, a), eval(c, b));
+    if fa == 0.0 {
+        return Some(a);
+    }
+    if fa.signum() == fb.signum() || !(fa.is_finite() && fb.is_finite()) {
+        return None;
+    }
+    let mut side = 0;
+    for _ in 0..60 {
+        let x = (a * fb - b * fa) / (fb - fa);
+        let x = if x > a && x < b { x } else { 0.5 * (a + b) };
+        let fx = eval(c, x);
+        if fx == 0.0 || (b - a) < tolerance * (1.0 + x.abs()) {
+            return Some(x);
+        }
+        if fx.signum() == fb.signum() {
+            b = x;
+            fb = fx;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = x;
+            fa = fx;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Some(0.5 * (a + b))
+}

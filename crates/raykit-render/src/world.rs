@@ -1,0 +1,580 @@
+//! Lowering a [`Scene`] to what the tracer intersects: every primitive as
+//! drawn, with its transformation composed into one world-to-object
+//! matrix, CSG kept as trees of operands, and a BVH over the rest.
+//!
+//! The scene's node tree is a DAG walked with an explicit stack (it may be
+//! thousands deep); only CSG operands are built recursively, and a CSG
+//! operand nested deeper than [`MAX_CSG_NESTING`] is left out with an
+//! error.
+
+use glam::{DAffine3, DMat3, DVec2, DVec3};
+use raykit_diagnostics::Diagnostic;
+use raykit_scene::{AggregateKind, NodeId, NodeKind, Scene, SurfaceAttributes, SurfaceId};
+
+use crate::bvh::Bvh;
+use crate::ray::{Aabb, Ray};
+use crate::shapes::Shape;
+use crate::textures::{prepare_texture, TextureUse};
+
+/// The deepest nesting of objects inside a CSG object that is drawn.
+pub const MAX_CSG_NESTING: usize = 64;
+
+/// How many moments of an open shutter a moving object is placed at; each
+/// ray samples one of them.
+pub const MOTION_SLICES: usize = 16;
+
+/// The world-to-object matrix of a transformed primitive.
+#[derive(Clone, Debug)]
+pub struct Placement {
+    pub object_from_world: DAffine3,
+    /// The inverse transpose of the object-to-world linear part: takes
+    /// normals to the world.
+    pub normal_to_world: DMat3,
+}
+
+#[derive(Clone, Debug)]
+pub struct Leaf {
+    pub shape: Shape,
+    /// For an object that moves while the shutter is open: its placement
+    /// at each of the [`MOTION_SLICES`] moments, instead of `placement`.
+    pub motion: Option<Box<[Placement]>>,
+    /// In the world; `None` when unbounded. Checked first inside CSG,
+    /// where no BVH has culled the ray.
+    pub bounds: Option<Aabb>,
+    pub placement: Option<Box<Placement>>,
+    pub material: u32,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum CsgOp {
+    Union,
+    Intersect,
+    Difference,
+}
+
+impl CsgOp {
+    pub fn combine(self, in_a: bool, in_b: bool) -> bool {
+        match self {
+            CsgOp::Union => in_a || in_b,
+            CsgOp::Intersect => in_a && in_b,
+            CsgOp::Difference => in_a && !in_b,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub enum Object {
+    Leaf(Leaf),
+    Csg(Box<Csg>),
+    /// A list inside a CSG operand: the nearest of its members.
+    Group(Box<[Object]>),
+}
+
+#[derive(Clone, Debug)]
+pub struct Csg {
+    pub op: CsgOp,
+    pub bounds: Option<Aabb>,
+    pub operands: [Object; 2],
+}
+
+/// A hit in world space.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    pub t: f64,
+    /// Outward, unit length.
+    pub normal: DVec3,
+    pub uv: DVec2,
+    pub material: u32,
+}
+
+/// How many boundary crossings a CSG ray follows before giving up.
+const MAX_CSG_STEPS: usize = 256;
+
+impl Object {
+    pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        match self {
+            Object::Leaf(leaf) => leaf.hit(ray, t_min, t_max),
+            Object::Group(members) => {
+                let mut nearest: Option<Hit> = None;
+                for member in members.iter() {
+                    let limit = nearest.map_or(t_max, |h| h.t);
+                    if let Some(hit) = member.hit(ray, t_min, limit) {
+                        nearest = Some(hit);
+                    }
+                }
+                nearest
+            }
+            Object::Csg(csg) => csg.hit(ray, t_min, t_max),
+        }
+    }
+
+    pub fn bounds(&self) -> Option<Aabb> {
+        match self {
+            Object::Leaf(leaf) => leaf.bounds,
+            Object::Group(members) => members
+                .iter()
+                .try_fold(Aabb::EMPTY, |all, m| Some(all.union(m.bounds()?))),
+            Object::Csg(csg) => csg.bounds,
+        }
+    }
+}
+
+/// Whether `ray` can meet what lies in `bounds` between `t_min` and `t_max`.
+fn may_hit(bounds: &Option<Aabb>, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+    bounds
+        .as_ref()
+        .is_none_or(|b| b.hit(ray.origin, ray.direction.recip(), t_min, t_max))
+}
+
+impl Csg {
+    fn new(op: CsgOp, operands: [Object; 2]) -> Csg {
+        let [a, b] = &operands;
+        let bounds = match op {
+            CsgOp::Union => a.bounds().zip(b.bounds()).map(|(a, b)| a.union(b)),
+            CsgOp::Intersect => match (a.bounds(), b.bounds()) {
+                (Some(a), Some(b)) => Some(a.intersection(b)),
+                (Some(bounds), None) | (None, Some(bounds)) => Some(bounds),
+                (None, None) => None,
+            },
+            CsgOp::Difference => a.bounds(),
+        };
+        Csg {
+            op,
+            bounds,
+            operands,
+        }
+    }
+}
+
+impl Leaf {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        if !may_hit(&self.bounds, ray, t_min, t_max) {
+            return None;
+        }
+        let placement = match &self.motion {
+            Some(moments) => moments.get(ray.moment % moments.len()),
+            None => self.placement.as_deref(),
+        };
+        let (hit, normal) = match placement {
+            Some(placement) => {
+                let local = ray.transformed(&placement.object_from_world);
+                let hit = self.shape.hit(&local, t_min, t_max)?;
+                let normal = (placement.normal_to_world * hit.normal)
+                    .try_normalize()
+                    .unwrap_or(hit.normal);
+                (hit, normal)
+            }
+            None => {
+                let hit = self.shape.hit(ray, t_min, t_max)?;
+                (hit, hit.normal)
+            }
+        };
+        Some(Hit {
+            t: hit.t,
+            normal,
+            uv: hit.uv,
+            material: self.material,
+        })
+    }
+}
+
+/// The next distance to look beyond a hit at `t`, so that it is not found
+/// again.
+fn beyond(t: f64) -> f64 {
+    t + 1e-9 * (1.0 + t.abs())
+}
+
+impl Csg {
+    /// Walks the boundary crossings of both operands in order and reports
+    /// the first at which the combination's inside-ness changes. Whether
+    /// the ray starts inside an operand is read from its first crossing:
+    /// leaving (normal along the ray) means inside.
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        // Only the first crossing needs the whole ray (for inside-ness);
+        // a ray that misses the bounds meets no crossing at all.
+        if !may_hit(&self.bounds, ray, t_min, f64::INFINITY) {
+            return None;
+        }
+        let [a, b] = &self.operands;
+        let mut next_a = a.hit(ray, t_min, f64::INFINITY);
+        let mut next_b = b.hit(ray, t_min, f64::INFINITY);
+        let leaving = |hit: &Option<Hit>| hit.is_some_and(|h| h.normal.dot(ray.direction) > 0.0);
+        let mut in_a = leaving(&next_a);
+        let mut in_b = leaving(&next_b);
+        for _ in 0..MAX_CSG_STEPS {
+            let before = self.op.combine(in_a, in_b);
+            let from_a = match (&next_a, &next_b) {
+                (None, None) => return None,
+                (Some(ha), Some(hb)) => ha.t <= hb.t,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+            };
+            let hit = if from_a { next_a } else { next_b }.expect("chosen above");
+            if hit.t >= t_max {
+                return None;
+            }
+            if from_a {
+                in_a = !in_a;
+            } else {
+                in_b = !in_b;
+            }
+            if self.op.combine(in_a, in_b) != before {
+                let mut hit = hit;
+                // The subtracted operand's inside is the result's outside.
+                if !from_a && self.op == CsgOp::Difference {
+                    hit.normal = -hit.normal;
+                }
+                return Some(hit);
+            }
+            if from_a {
+                next_a = a.hit(ray, beyond(hit.t), f64::INFINITY);
+            } else {
+                next_b = b.hit(ray, beyond(hit.t), f64::INFINITY);
+            }
+        }
+        None
+    }
+}
+
+/// A surface and the textures that change it at each point.
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub surface: SurfaceAttributes,
+    /// Innermost (the primitive's own) first.
+    pub textures: Box<[TextureUse]>,
+}
+
+/// What the tracer intersects.
+#[derive(Debug)]
+pub struct World {
+    pub bvh: Bvh,
+    /// Planes and whatever else has no bounds.
+    pub unbounded: Vec<Object>,
+    pub materials: Vec<Material>,
+}
+
+impl World {
+    pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        let mut nearest: Option<Hit> = None;
+        for object in &self.unbounded {
+            let limit = nearest.map_or(t_max, |h| h.t);
+            if let Some(hit) = object.hit(ray, t_min, limit) {
+                nearest = Some(hit);
+            }
+        }
+        let limit = nearest.map_or(t_max, |h| h.t);
+        self.bvh.hit(ray, t_min, limit).or(nearest)
+    }
+
+    /// Whether something between `t_min` and `t_max` along `ray` stops
+    /// light for certain: a hit for which `blocks` holds. `false` does not
+    /// mean the way is clear, only that no such hit was found first.
+    pub fn surely_blocked(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        blocks: impl Fn(&Hit) -> bool,
+    ) -> bool {
+        self.unbounded.iter().any(|object| {
+            object
+                .hit(ray, t_min, t_max)
+                .is_some_and(|hit| blocks(&hit))
+        }) || self.bvh.any_hit(ray, t_min, t_max, blocks)
+    }
+
+    /// Lowers `scene`; the diagnostics name what is not drawn.
+    pub fn build(scene: &Scene, resources: &crate::Resources) -> (World, Vec<Diagnostic>) {
+        let animation = &scene.animation;
+        let shutter = animation.shutter.value;
+        // The shutter opens at the frame's start and stays open `shutter`
+        // units of time; each slice is the middle of its share.
+        let moments = if shutter > 0.0 && shutter.is_finite() {
+            (0..MOTION_SLICES)
+                .map(|k| {
+                    let time = animation.time + shutter * (k as f64 + 0.5) / MOTION_SLICES as f64;
+                    scene.environment(animation.frame, time)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut lowering = Lowering {
+            scene,
+            moments,
+            resources,
+            materials: Vec::new(),
+            diagnostics: Vec::new(),
+        };
+        let mut objects = Vec::new();
+        lowering.walk(scene.world, &mut objects);
+        let (bounded, unbounded): (Vec<_>, Vec<_>) = objects
+            .into_iter()
+            .map(|object| (object.bounds().filter(Aabb::is_finite), object))
+            .partition(|(bounds, _)| bounds.is_some());
+        let bounded = bounded
+            .into_iter()
+            .map(|(bounds, object)| (bounds.expect("partitioned").padded(1e-7), object))
+            .collect();
+        let world = World {
+            bvh: Bvh::build(bounded),
+            unbounded: unbounded.into_iter().map(|(_, object)| object).collect(),
+            materials: lowering.materials,
+        };
+        (world, lowering.diagnostics)
+    }
+}
+
+/// Where a node is drawn from: the transformation and surface around it
+/// and the textures of the objects it is inside.
+#[derive(Clone)]
+struct Context {
+    world_from_node: DAffine3,
+    /// Where the node is at each moment of the shutter, when a
+    /// transformation above it varies with time and the shutter is open.
+    moving: Option<Box<[DAffine3]>>,
+    surface: SurfaceId,
+    /// Outermost first.
+    textures: Vec<TextureUse>,
+}
+
+struct Lowering<'s> {
+    scene: &'s Scene,
+    /// The variables at each moment of an open shutter; empty when it
+    /// opens for an instant.
+    moments: Vec<raykit_scene::TimeEnv>,
+    resources: &'s crate::Resources,
+    materials: Vec<Material>,
+    diagnostics: Vec<Diagnostic>,
+}
+
+impl Lowering<'_> {
+    /// Lowers everything under `root` into `out`, aggregates other than
+    /// CSG flattened.
+    fn walk(&mut self, root: NodeId, out: &mut Vec<Object>) {
+        let mut stack = vec![(
+            root,
+            Context {
+                world_from_node: DAffine3::IDENTITY,
+                moving: None,
+                surface: SurfaceId::DEFAULT,
+                textures: Vec::new(),
+            },
+        )];
+        while let Some((id, outer)) = stack.pop() {
+            let node = self.scene.node(id);
+            let context = self.enter(id, &outer);
+            match &node.kind {
+                NodeKind::Aggregate(aggregate) if aggregate.kind.is_csg() => {
+                    out.extend(self.csg(id, &outer, 0));
+                }
+                NodeKind::Aggregate(aggregate) => stack.extend(
+                    aggregate
+                        .children
+                        .iter()
+                        .rev()
+                        .map(|child| (*child, context.clone())),
+                ),
+                NodeKind::Instance(object) => {
+                    stack.extend(self.scene.object(*object).root.map(|root| (root, context)))
+                }
+                NodeKind::Primitive(_) => out.extend(self.leaf(id, &context)),
+            }
+        }
+    }
+
+    /// The context inside node `id`.
+    fn enter(&mut self, id: NodeId, outer: &Context) -> Context {
+        let node = self.scene.node(id);
+        let world_from_node = match &node.transform {
+            Some(transform) => outer.world_from_node * transform.matrix,
+            None => outer.world_from_node,
+        };
+        let moving = match (&node.transform, &outer.moving) {
+            (Some(transform), outer_moving) if transform.varies() && !self.moments.is_empty() => {
+                let mut stack = Vec::new();
+                Some(
+                    self.moments
+                        .iter()
+                        .enumerate()
+                        .map(|(k, env)| {
+                            let outer = outer_moving
+                                .as_ref()
+                                .map_or(outer.world_from_node, |m| m[k]);
+                            outer * transform.matrix_at(&self.scene.exprs, env, &mut stack)
+                        })
+                        .collect(),
+                )
+            }
+            (Some(transform), Some(outer_moving)) => {
+                Some(outer_moving.iter().map(|m| *m * transform.matrix).collect())
+            }
+            (_, outer_moving) => outer_moving.clone(),
+        };
+        let mut textures = outer.textures.clone();
+        for texture in node.textures.iter() {
+            match prepare_texture(texture, self.scene, self.resources, world_from_node) {
+                Ok(prepared) => textures.push(prepared),
+                Err(diagnostic) => self.diagnostics.push(*diagnostic),
+            }
+        }
+        Context {
+            world_from_node,
+            moving,
+            surface: node.surface.unwrap_or(outer.surface),
+            textures,
+        }
+    }
+
+    fn leaf(&mut self, id: NodeId, context: &Context) -> Option<Object> {
+        let node = self.scene.node(id);
+        let NodeKind::Primitive(primitive) = &node.kind else {
+            return None;
+        };
+        let shape = match (Shape::from_primitive(primitive), primitive) {
+            (Ok(shape), _) => shape,
+            (Err(_), raykit_scene::Primitive::Heightfield { file }) => {
+                match self.resources.heightfield(file, node.span) {
+                    Ok(field) => Shape::Heightfield(field),
+                    Err(diagnostic) => {
+                        self.diagnostics.push(*diagnostic);
+                        return None;
+                    }
+                }
+            }
+            (Err(_), _) => return None,
+        };
+        let matrix = context.world_from_node;
+        let placement = (matrix != DAffine3::IDENTITY).then(|| {
+            Box::new(Placement {
+                object_from_world: matrix.inverse(),
+                normal_to_world: matrix.matrix3.inverse().transpose(),
+            })
+        });
+        if placement
+            .as_ref()
+            .is_some_and(|p| !p.object_from_world.is_finite())
+        {
+            // A singular transformation (a zero scale) squashes the object
+            // to nothing.
+            return None;
+        }
+        self.materials.push(Material {
+            surface: self.scene.surface(context.surface).attributes,
+            textures: context.textures.iter().rev().cloned().collect(),
+        });
+        let motion: Option<Box<[Placement]>> = context.moving.as_ref().map(|moments| {
+            moments
+                .iter()
+                .map(|m| Placement {
+                    object_from_world: m.inverse(),
+                    normal_to_world: m.matrix3.inverse().transpose(),
+                })
+                .collect()
+        });
+        if motion
+            .as_ref()
+            .is_some_and(|m| m.iter().any(|p| !p.object_from_world.is_finite()))
+        {
+            return None;
+        }
+        let bounds = shape
+            .bounds()
+            .map(|local| match (&context.moving, &placement) {
+                (Some(moments), _) => moments
+                    .iter()
+                    .fold(Aabb::EMPTY, |all, m| all.union(local.transformed(m))),
+                (None, Some(_)) => local.transformed(&matrix),
+                (None, None) => local,
+            });
+        Some(Object::Leaf(Leaf {
+            shape,
+            motion,
+            bounds: bounds.map(|b| b.padded(1e-7)),
+            placement,
+            material: self.materials.len() as u32 - 1,
+        }))
+    }
+
+    /// A CSG node, its operands built recursively.
+    fn csg(&mut self, id: NodeId, outer: &Context, nesting: usize) -> Option<Object> {
+        let node = self.scene.node(id);
+        let NodeKind::Aggregate(aggregate) = &node.kind else {
+            return None;
+        };
+        // The scene model has already warned about a wrong operand count;
+        // rayshade drops such an object, and so does raykit.
+        let [a, b] = aggregate.children[..] else {
+            return None;
+        };
+        let op = match aggregate.kind {
+            AggregateKind::Union => CsgOp::Union,
+            AggregateKind::Intersect => CsgOp::Intersect,
+            _ => CsgOp::Difference,
+        };
+        let context = self.enter(id, outer);
+        let a = self.operand(a, &context, nesting);
+        let b = self.operand(b, &context, nesting);
+        match (a, b) {
+            (Some(a), Some(b)) => Some(Object::Csg(Box::new(Csg::new(op, [a, b])))),
+            // An operand that draws nothing leaves the union as the other,
+            // a difference as its first operand.
+            (Some(a), None) if op != CsgOp::Intersect => Some(a),
+            (None, Some(b)) if op == CsgOp::Union => Some(b),
+            _ => None,
+        }
+    }
+
+    /// An operand of a CSG object, `nesting` objects deep inside the
+    /// outermost CSG; lists and instances in it nest as CSG objects do,
+    /// since they are traced recursively too.
+    fn operand(&mut self, id: NodeId, outer: &Context, nesting: usize) -> Option<Object> {
+        let node = self.scene.node(id);
+        if nesting >= MAX_CSG_NESTING {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    "csg-too-deep",
+                    node.span,
+                    format!("objects are nested more than {MAX_CSG_NESTING} deep inside CSG here"),
+                )
+                .with_note(
+                    "raykit's renderer draws CSG operands recursively and leaves this object out",
+                ),
+            );
+            return None;
+        }
+        match &node.kind {
+            NodeKind::Aggregate(aggregate) if aggregate.kind.is_csg() => {
+                self.csg(id, outer, nesting + 1)
+            }
+            NodeKind::Primitive(_) => {
+                let context = self.enter(id, outer);
+                self.leaf(id, &context)
+            }
+            _ => {
+                let mut members = Vec::new();
+                // Lists and instances inside an operand are flattened as at
+                // the top level, but their CSG children nest.
+                let context = self.enter(id, outer);
+                match &node.kind {
+                    NodeKind::Aggregate(aggregate) => {
+                        for child in &aggregate.children {
+                            members.extend(self.operand(*child, &context, nesting + 1));
+                        }
+                    }
+                    NodeKind::Instance(object) => {
+                        if let Some(root) = self.scene.object(*object).root {
+                            members.extend(self.operand(root, &context, nesting + 1));
+                        }
+                    }
+                    NodeKind::Primitive(_) => {}
+                }
+                match members.len() {
+                    0 => None,
+                    1 => members.pop(),
+                    _ => Some(Object::Group(members.into_boxed_slice())),
+                }
+            }
+        }
+    }
+}
