@@ -32,16 +32,16 @@ function M.start(buffer)
 end
 
 -- Renders the buffer's scene (saved or not) to `output` with `raykit render`.
+-- The text goes through a temporary file; the scene's own folder is an
+-- include directory, so its includes and textures are still found.
 local function render(buffer, output, extra)
-  local lines = vim.api.nvim_buf_get_lines(buffer, 0, -1, false)
   local scene = vim.api.nvim_buf_get_name(buffer)
-  local args = { raykit_binary(), "render", "-", "-o", output }
+  local copy = vim.fn.tempname() .. ".ray"
+  vim.fn.writefile(vim.api.nvim_buf_get_lines(buffer, 0, -1, false), copy)
+  local args = { raykit_binary(), "render", copy, "-o", output, "-I", vim.fs.dirname(scene) }
   vim.list_extend(args, extra or {})
-  local result = vim.system(args, {
-    stdin = table.concat(lines, "\n") .. "\n",
-    cwd = vim.fs.dirname(scene),
-    text = true,
-  }):wait()
+  local result = vim.system(args, { text = true }):wait()
+  vim.fn.delete(copy)
   if result.code ~= 0 then
     vim.notify("raykit render failed:\n" .. (result.stderr or ""), vim.log.levels.ERROR)
     return false
