@@ -50,18 +50,15 @@ const EXIT_TROUBLE: u8 = 2;
 
 pub fn options(preprocess: &PreprocessArgs, frame: u32) -> AnalysisOptions {
     let mut options = AnalysisOptions::default();
-    options.preprocess.defines = preprocess.defines.iter().map(|d| parse_define(d)).collect();
+    options.preprocess.defines = preprocess
+        .defines
+        .iter()
+        .map(|d| raykit_config::parse_define(d))
+        .collect();
     options.preprocess.include_dirs = preprocess.include_dirs.clone();
     options.build.frame = frame;
     options.keep_tokens = false;
     options
-}
-
-fn parse_define(define: &str) -> (String, Option<String>) {
-    match define.split_once('=') {
-        Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
-        None => (define.to_owned(), None),
-    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -146,13 +143,7 @@ fn settings(config: Option<&Path>, base: &AnalysisOptions) -> Result<Settings, V
     let mut include_dirs = loaded.include_dirs();
     include_dirs.extend(options.preprocess.include_dirs);
     options.preprocess.include_dirs = include_dirs.clone();
-    let mut defines: Vec<_> = loaded
-        .config
-        .preprocessor
-        .defines
-        .iter()
-        .map(|d| parse_define(d))
-        .collect();
+    let mut defines = loaded.defines();
     defines.extend(options.preprocess.defines);
     options.preprocess.defines = defines;
     lint.include_dirs = include_dirs;

@@ -105,16 +105,7 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
     let config = config_for(&located_at)?;
     let source = SourceFile::from_bytes(name.as_str(), Some(located_at.clone()), bytes);
     let preprocess = PreprocessOptions {
-        defines: config
-            .config
-            .preprocessor
-            .defines
-            .iter()
-            .map(|define| match define.split_once('=') {
-                Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
-                None => (define.clone(), None),
-            })
-            .collect(),
+        defines: config.defines(),
         include_dirs: config.include_dirs(),
         ..PreprocessOptions::default()
     };

@@ -82,6 +82,16 @@ impl LoadedConfig {
         self.path.as_deref().and_then(Path::parent)
     }
 
+    /// The `[preprocessor]` defines, split as [`parse_define`] does.
+    pub fn defines(&self) -> Vec<(String, Option<String>)> {
+        self.config
+            .preprocessor
+            .defines
+            .iter()
+            .map(|d| parse_define(d))
+            .collect()
+    }
+
     /// The include directories, made absolute against the config's folder.
     pub fn include_dirs(&self) -> Vec<PathBuf> {
         let base = self.base_dir().unwrap_or_else(|| Path::new(""));
@@ -91,6 +101,14 @@ impl LoadedConfig {
             .iter()
             .map(|dir| base.join(dir))
             .collect()
+    }
+}
+
+/// `NAME` or `NAME=VALUE`, as cpp's `-D`, split into the name and the value.
+pub fn parse_define(define: &str) -> (String, Option<String>) {
+    match define.split_once('=') {
+        Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
+        None => (define.to_owned(), None),
     }
 }
 

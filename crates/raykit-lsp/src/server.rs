@@ -314,16 +314,7 @@ fn project_config(path: Option<&Path>) -> raykit_config::LoadedConfig {
 fn analysis_options(config: &raykit_config::LoadedConfig) -> AnalysisOptions {
     let mut options = AnalysisOptions::default();
     options.preprocess.include_dirs = config.include_dirs();
-    options.preprocess.defines = config
-        .config
-        .preprocessor
-        .defines
-        .iter()
-        .map(|define| match define.split_once('=') {
-            Some((name, value)) => (name.to_owned(), Some(value.to_owned())),
-            None => (define.clone(), None),
-        })
-        .collect();
+    options.preprocess.defines = config.defines();
     options
 }
 
