@@ -73,10 +73,7 @@ fn positions_count_utf16_or_utf8_as_negotiated() {
 #[test]
 fn hover_definition_references_symbols_and_tokens() {
     let text = "fov 45\nscreen 640 480\nsurface red diffuse 1 0 0\nsphere red 1 0 0 0\nsphere red 2 0 0 0\n";
-    let mut server = Server::start();
-    server.initialize(&["utf-16"]);
-    server.open(URI, text);
-    server.diagnostics(URI, 1);
+    let mut server = Server::opened(URI, text);
     let document = json!({"uri": URI});
 
     let hover = server.request(
@@ -140,10 +137,7 @@ fn hover_definition_references_symbols_and_tokens() {
 #[test]
 fn completion_signature_help_and_inlay_hints() {
     let text = "surface red diffuse 1 0 0\nfov 45\nscreen 640 480\nsphere 1.5 0 0 0\nlight 1 \n";
-    let mut server = Server::start();
-    server.initialize(&["utf-16"]);
-    server.open(URI, text);
-    server.diagnostics(URI, 1);
+    let mut server = Server::opened(URI, text);
     let document = json!({"uri": URI});
 
     let completion = server.request(
@@ -397,10 +391,7 @@ fn failures_are_protocol_errors_and_the_server_goes_on() {
 #[test]
 fn formatting_applies_the_formatters_output() {
     let text = "surface red ambient .1 0 0 diffuse .8 .1 .1\nlist sphere red 1 0 0 0 end\n";
-    let mut server = Server::start();
-    server.initialize(&["utf-16"]);
-    server.open(URI, text);
-    server.diagnostics(URI, 1);
+    let mut server = Server::opened(URI, text);
     let edits = server.request(
         "textDocument/formatting",
         json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": false}}),
@@ -509,10 +500,7 @@ fn the_newest_edit_wins_and_raykit_toml_is_read() {
 #[test]
 fn define_surface_and_fix_all_actions() {
     let text = "light 1 point 0 0 5\nsphere shiny 1 0 0 0\n";
-    let mut server = Server::start();
-    server.initialize(&["utf-16"]);
-    server.open(URI, text);
-    server.diagnostics(URI, 1);
+    let mut server = Server::opened(URI, text);
     let document = json!({"uri": URI});
     let actions = server.request(
         "textDocument/codeAction",
@@ -554,10 +542,7 @@ fn define_surface_and_fix_all_actions() {
 #[test]
 fn preview_renders_the_buffer_and_a_newer_edit_cancels_it() {
     let text = "eyep 0 -8 2\nlookp 0 0 0\nscreen 320 240\nlight 1 point 5 -5 5\nsphere 1 0 0 0\n";
-    let mut server = Server::start();
-    server.initialize(&["utf-16"]);
-    server.open(URI, text);
-    server.diagnostics(URI, 1);
+    let mut server = Server::opened(URI, text);
     let preview = server.request(
         "workspace/executeCommand",
         json!({"command": "raykit.renderPreview", "arguments": [URI, {"width": 64}]}),

@@ -139,6 +139,15 @@ impl Server {
         response
     }
 
+    /// A server with `text` open at `uri`, analysed once.
+    pub fn opened(uri: &str, text: &str) -> Server {
+        let mut server = Server::start();
+        server.initialize(&["utf-16"]);
+        server.open(uri, text);
+        server.diagnostics(uri, 1);
+        server
+    }
+
     pub fn open(&mut self, uri: &str, text: &str) {
         self.notify(
             "textDocument/didOpen",
