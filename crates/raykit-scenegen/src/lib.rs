@@ -51,8 +51,9 @@ pub fn triangles(count: usize) -> String {
     header(&mut out, &format!("{count} triangles"));
     let mut random = Lcg(0x5eed);
     out.push_str("list\n");
-    for _ in 0..count {
-        out.push_str("triangle red");
+    for i in 0..count {
+        // Both surfaces in use: a benchmark scene must check clean.
+        out.push_str(if i % 2 == 0 { "triangle red" } else { "triangle blue" });
         for _ in 0..9 {
             let _ = write!(out, " {:.7}", random.next_unit() * 600.0 - 300.0);
         }
