@@ -50,13 +50,50 @@ pub fn hover(analysis: &Analysis, file: FileId, offset: u32) -> Option<Hover> {
 {derived}"
         ),
         (Some(text), None) | (None, Some(text)) => text,
-        (None, None) => return argument_hover(&source.text, file, offset),
+        (None, None) => return argument_hover(analysis, &source.text, file, offset),
     };
     Some(Hover { span, markdown })
 }
 
-/// On a number: which argument of which keyword it is.
-fn argument_hover(text: &str, file: FileId, offset: u32) -> Option<Hover> {
+/// The value of a parenthesised expression written at `text`, with the
+/// scene's variables, at frame 0 and whether it varies with time.
+fn expression_value(analysis: &Analysis, text: &str) -> Option<String> {
+    let mut db = raykit_span::SourceDb::new();
+    let probe = format!("define raykit-hover {text}\n");
+    let root = db.add(raykit_span::SourceFile::from_text("<hover>", None, probe));
+    let preprocessed =
+        raykit_preprocessor::preprocess(&mut db, root, &Default::default(), &NoFiles);
+    let parsed = raykit_parser::parse(&preprocessed, &db, root);
+    let [item] = &parsed.file.items[..] else {
+        return None;
+    };
+    let raykit_parser::ast::ItemKind::Define { value, .. } = &item.kind else {
+        return None;
+    };
+    let evaluated = analysis.scene.scene.evaluate(value, 0)?;
+    let shown = evaluated.value;
+    Some(if evaluated.varies {
+        format!("= {shown} at frame 0; it varies with time")
+    } else {
+        format!("= {shown}")
+    })
+}
+
+/// Reads no file: an expression on its own includes nothing.
+struct NoFiles;
+
+impl raykit_preprocessor::FileLoader for NoFiles {
+    fn load(&self, path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+        Err(std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            path.display().to_string(),
+        ))
+    }
+}
+
+/// On a number: which argument of which keyword it is; on a parenthesised
+/// expression, also its value.
+fn argument_hover(analysis: &Analysis, text: &str, file: FileId, offset: u32) -> Option<Hover> {
     let slot = slots(text)
         .into_iter()
         .find(|slot| slot.start <= offset && offset < slot.end)?;
@@ -68,9 +105,17 @@ fn argument_hover(text: &str, file: FileId, offset: u32) -> Option<Hover> {
         ),
         n => format!(" ({} of {n})", slot.within + 1),
     };
+    let written = &text[slot.start as usize..slot.end as usize];
+    let mut markdown = format!("`{}`: {}{part}", slot.keyword.keyword, slot.param.name);
+    if written.starts_with('(') {
+        if let Some(value) = expression_value(analysis, written) {
+            markdown.push_str("\n\n");
+            markdown.push_str(&value);
+        }
+    }
     Some(Hover {
         span: Span::new(file, slot.start, slot.end),
-        markdown: format!("`{}`: {}{part}", slot.keyword.keyword, slot.param.name),
+        markdown,
     })
 }
 
@@ -154,6 +199,25 @@ mod tests {
             hover.markdown.contains("eye-to-look distance 8.0000"),
             "{}",
             hover.markdown
+        );
+    }
+
+    #[test]
+    fn parenthesised_expressions_show_their_value() {
+        let text = "define k 3\ndefine spin (linear(0, 0, 10, 360))\nsphere (k * 2) 0 0 0 rotate 0 0 1 (spin + 1)\n";
+        let analysis = analyse(text);
+        // On the `*`: a name would show its definition instead.
+        let at = text.find("(k * 2)").unwrap() as u32 + 3;
+        let found = hover(&analysis, analysis.root, at).unwrap();
+        assert_eq!(found.markdown, "`sphere`: radius\n\n= 6");
+        let at = text.find("(spin + 1)").unwrap() as u32;
+        let found = hover(&analysis, analysis.root, at).unwrap();
+        assert!(
+            found
+                .markdown
+                .ends_with("= 1 at frame 0; it varies with time"),
+            "{}",
+            found.markdown
         );
     }
 

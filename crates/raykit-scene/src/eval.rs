@@ -351,6 +351,28 @@ impl Compiled {
     }
 }
 
+/// Resolves names against a finished scene's variables: the last
+/// definition of each name, as an editor sees the file.
+pub(crate) struct SceneVariables<'a> {
+    pub variables: &'a [Variable],
+}
+
+impl Resolve for SceneVariables<'_> {
+    fn variable(&mut self, name: &ast::Name) -> Lookup {
+        match self.variables.iter().rposition(|v| *v.name == *name.text) {
+            Some(i) if self.variables[i].value.varies() => Lookup::Varying(VarId(i as u32)),
+            Some(i) => Lookup::Number(self.variables[i].value.value),
+            None => Lookup::Missing,
+        }
+    }
+
+    fn is_variable(&self, name: &str) -> bool {
+        self.variables.iter().any(|v| &*v.name == name)
+    }
+
+    fn report(&mut self, _diagnostic: Diagnostic) {}
+}
+
 /// Compiles `expr` into `out` (cleared first), resolving names in `scope`.
 pub(crate) fn compile(expr: &ast::Expr, scope: &mut impl Resolve, out: &mut Vec<Op>) -> Compiled {
     enum Task<'e> {

@@ -82,6 +82,13 @@ pub use atmosphere::{Atmosphere, Effect, EffectKind};
 pub use camera::{Camera, View};
 pub use convention::{Convention, Defaults, VfovRule};
 pub use eval::{AnimExprId, AnimValue, ExprArena, TimeEnv, VarId, Variable};
+
+/// What [`Scene::evaluate`] found.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct Evaluated {
+    pub value: f64,
+    pub varies: bool,
+}
 pub use lights::{Light, LightKind};
 pub use names::{Definition, DefinitionId, NameIndex, NameKind, Reference, Target};
 pub use objects::{
@@ -206,6 +213,27 @@ impl Scene {
 
     /// Every variable's value at `time` during `frame`: what animated
     /// values need to be evaluated there.
+    /// The value of an expression of this scene's file at the start of
+    /// `frame`, and whether it varies with time; `None` when it cannot be
+    /// evaluated (an unknown name, a wrong call). For editors: the build
+    /// itself evaluates each expression where it stands.
+    pub fn evaluate(&self, expr: &ast::Expr, frame: u32) -> Option<Evaluated> {
+        let mut program = Vec::new();
+        let mut scope = eval::SceneVariables {
+            variables: &self.variables,
+        };
+        let compiled = eval::compile(expr, &mut scope, &mut program);
+        if !compiled.ok {
+            return None;
+        }
+        let env = self.environment(frame, self.animation.frame_start(frame));
+        let value = eval::run(&program, &env, &mut Vec::new()).ok()?;
+        Some(Evaluated {
+            value,
+            varies: compiled.varies_because_of.is_some(),
+        })
+    }
+
     pub fn environment(&self, frame: u32, time: f64) -> TimeEnv {
         let mut env = TimeEnv::new(
             time,

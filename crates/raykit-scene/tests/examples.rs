@@ -495,3 +495,69 @@ fn ashtray_instances_its_indentations_four_times() {
     assert_eq!(&*image.file, "/usr/u/utah/img/mandrill.rle");
     assert_eq!(image.mapping.kind, raykit_parser::ast::MappingKind::Planar);
 }
+
+#[test]
+fn expressions_evaluate_for_editors() {
+    use raykit_parser::ast::{ItemKind, ObjectKind};
+    let dir = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/scenes/rayshade4-examples"
+    ));
+    let path = dir.join("coin.ray");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut db = raykit_span::SourceDb::new();
+    let root = db.add(raykit_span::SourceFile::from_text(
+        "coin.ray",
+        Some(path),
+        text,
+    ));
+    let pre = raykit_preprocessor::preprocess(
+        &mut db,
+        root,
+        &Default::default(),
+        &raykit_preprocessor::DiskLoader,
+    );
+    let parse = raykit_parser::parse(&pre, &db, root);
+    let built = raykit_scene::build(&parse.file, &Default::default());
+    let coin = parse
+        .file
+        .items
+        .iter()
+        .find_map(|item| match &item.kind {
+            ItemKind::Instance(instance)
+                if matches!(instance.object.kind, ObjectKind::Reference { .. }) =>
+            {
+                Some(instance)
+            }
+            _ => None,
+        })
+        .unwrap();
+    // `translate (ground) (ground) (height)`: ground is linear(0, 2, 30, -2).
+    let raykit_parser::ast::TransformKind::Translate(offset) = &coin.transforms[1].kind else {
+        panic!()
+    };
+    let ground = built.scene.evaluate(&offset.0[0], 0).unwrap();
+    assert!(ground.varies);
+    // Frame 0 starts at time -1 (starttime -1): linear clamps to 2 before time 0.
+    assert_eq!(ground.value, 2.0);
+    let later = built.scene.evaluate(&offset.0[0], 16).unwrap();
+    assert!(
+        (later.value - (2.0 - 4.0 * 15.0 / 30.0)).abs() < 1e-9,
+        "{later:?}"
+    );
+    let lookp = parse
+        .file
+        .items
+        .iter()
+        .find_map(|item| match &item.kind {
+            ItemKind::Lookp(at) => Some(at),
+            _ => None,
+        })
+        .unwrap();
+    let half = built.scene.evaluate(&lookp.0[2], 0).unwrap();
+    assert_eq!(
+        (half.value, half.varies),
+        (3.5, false),
+        "(zenith / 2) with zenith 7"
+    );
+}
