@@ -591,3 +591,58 @@ fn preview_renders_the_buffer_and_a_newer_edit_cancels_it() {
     );
     server.stop();
 }
+
+#[test]
+fn inlay_hint_kinds_follow_the_settings_and_crlf_tabs_count_right() {
+    let text = "fov 45\r\nscreen 640 480\r\n\tsphere 1.5 0 0\r\n";
+    let mut server = Server::opened(URI, text);
+    let document = json!({"uri": URI});
+    let range = json!({"start": position(0, 0), "end": position(3, 0)});
+    let hints = |server: &mut Server| {
+        let answer = server.request(
+            "textDocument/inlayHint",
+            json!({"textDocument": document, "range": range}),
+        );
+        answer["result"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|h| h["label"].as_str().unwrap().to_owned())
+            .collect::<Vec<_>>()
+    };
+    let all = hints(&mut server);
+    assert!(
+        all.contains(&"radius:".to_owned()) && all.iter().any(|l| l.contains("vfov")),
+        "{all:?}"
+    );
+    server.notify(
+        "workspace/didChangeConfiguration",
+        json!({"settings": {"raykit": {"inlayHints": {"parameters": false}}}}),
+    );
+    // A round trip, so the notification has surely been handled.
+    server.request(
+        "textDocument/documentSymbol",
+        json!({"textDocument": document}),
+    );
+    let values_only = hints(&mut server);
+    assert!(
+        !values_only.contains(&"radius:".to_owned()),
+        "{values_only:?}"
+    );
+    assert!(
+        values_only.iter().any(|l| l.contains("vfov")),
+        "{values_only:?}"
+    );
+
+    // CRLF line ends and a tab: the short sphere's error is on line 2,
+    // from the tab's end.
+    server.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": text}]}),
+    );
+    let diagnostics = server.diagnostics(URI, 2);
+    let error = errors(&diagnostics)[0];
+    assert_eq!(error["range"]["start"], position(2, 1));
+    assert_eq!(error["range"]["end"], position(2, 15));
+    server.stop();
+}

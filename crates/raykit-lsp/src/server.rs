@@ -41,8 +41,37 @@ struct Document {
     preview: Option<raykit_render::CancelToken>,
 }
 
+/// Which kinds of inlay hints the user wants (`inlayHints.parameters` and
+/// `inlayHints.values` in the initialization options or the `raykit`
+/// settings section).
+#[derive(Clone, Copy)]
+struct InlayChoice {
+    parameters: bool,
+    values: bool,
+}
+
+impl InlayChoice {
+    fn update(&mut self, settings: &serde_json::Value) {
+        let hints = &settings["inlayHints"];
+        if let Some(on) = hints["parameters"].as_bool() {
+            self.parameters = on;
+        }
+        if let Some(on) = hints["values"].as_bool() {
+            self.values = on;
+        }
+    }
+
+    fn wants(self, kind: InlayKind) -> bool {
+        match kind {
+            InlayKind::Parameter => self.parameters,
+            InlayKind::Value => self.values,
+        }
+    }
+}
+
 struct State {
     encoding: Encoding,
+    inlay: InlayChoice,
     documents: HashMap<Uri, Document>,
     /// The semantic tokens last sent for each document, by result id, so
     /// that a delta can be computed against them.
@@ -112,6 +141,10 @@ impl Backend {
             client,
             state: Mutex::new(State {
                 encoding: Encoding::Utf16,
+                inlay: InlayChoice {
+                    parameters: true,
+                    values: true,
+                },
                 documents: HashMap::new(),
                 sent_tokens: HashMap::new(),
                 next_result_id: 0,
@@ -558,7 +591,13 @@ fn encode_semantic_tokens(snapshot: &Snapshot) -> Vec<SemanticToken> {
 impl LanguageServer for Backend {
     async fn initialize(&self, params: InitializeParams) -> Result<InitializeResult> {
         let encoding = negotiate_encoding(&params);
-        self.state().encoding = encoding;
+        {
+            let mut state = self.state();
+            state.encoding = encoding;
+            if let Some(options) = &params.initialization_options {
+                state.inlay.update(options);
+            }
+        }
         let position_encoding = match encoding {
             Encoding::Utf8 => PositionEncodingKind::UTF8,
             Encoding::Utf16 => PositionEncodingKind::UTF16,
@@ -668,6 +707,10 @@ impl LanguageServer for Backend {
             }
         }
         self.analyze_and_publish(uri).await;
+    }
+
+    async fn did_change_configuration(&self, params: DidChangeConfigurationParams) {
+        self.state().inlay.update(&params.settings["raykit"]);
     }
 
     async fn did_close(&self, params: DidCloseTextDocumentParams) {
@@ -847,8 +890,10 @@ impl LanguageServer for Backend {
                 snapshot.root_offset(params.range.end),
             );
             let file = snapshot.analysis.db.get(root);
+            let choice = self.state().inlay;
             let hints = raykit_ide::inlay_hints(&snapshot.analysis, root, span)
                 .into_iter()
+                .filter(|hint| choice.wants(hint.kind))
                 .map(|hint| InlayHint {
                     position: convert::position(file, hint.offset, snapshot.encoding),
                     label: InlayHintLabel::String(hint.label),
