@@ -67,7 +67,13 @@ async function start(output: vscode.LogOutputChannel): Promise<void> {
   const clientOptions: LanguageClientOptions = {
     documentSelector: [{ language: "rayshade" }],
     outputChannel: output,
-    synchronize: { fileEvents: vscode.workspace.createFileSystemWatcher("**/raykit.toml") },
+    // The server reads raykit.toml itself on every analysis; these keep the
+    // editor's own settings (inlay hint kinds) in step.
+    initializationOptions: vscode.workspace.getConfiguration("raykit"),
+    synchronize: {
+      configurationSection: "raykit",
+      fileEvents: vscode.workspace.createFileSystemWatcher("**/raykit.toml"),
+    },
     errorHandler: {
       error: () => ({ action: ErrorAction.Continue }),
       closed: () => {
