@@ -646,3 +646,55 @@ fn inlay_hint_kinds_follow_the_settings_and_crlf_tabs_count_right() {
     assert_eq!(error["range"]["end"], position(2, 15));
     server.stop();
 }
+
+#[test]
+fn included_files_get_their_diagnostics_and_renames_reach_them() {
+    let dir = std::env::temp_dir().join(format!("raykit-lsp-include-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("part.ray"),
+        "surface gold diffuse 1 .8 0\nsphere 1 2 3\n",
+    )
+    .unwrap();
+    let scene = dir.join("scene.ray");
+    let text = "#include \"part.ray\"\nsphere gold 1 0 0 0\n";
+    std::fs::write(&scene, text).unwrap();
+    let uri = format!("file://{}", scene.display());
+    let part = format!("file://{}", dir.join("part.ray").display());
+
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(&uri, text);
+    server.diagnostics(&uri, 1);
+    let deadline = Instant::now() + PATIENCE;
+    let in_part = loop {
+        let message = server.next(deadline);
+        if message["method"] == "textDocument/publishDiagnostics"
+            && message["params"]["uri"] == part.as_str()
+        {
+            break message;
+        }
+        if let Some(i) = server.pending.iter().position(|m| {
+            m["method"] == "textDocument/publishDiagnostics" && m["params"]["uri"] == part.as_str()
+        }) {
+            break server.pending.remove(i);
+        }
+        server.pending.push(message);
+    };
+    let errors_there = errors(in_part["params"]["diagnostics"].as_array().unwrap()).len();
+    assert_eq!(errors_there, 1, "the short sphere in part.ray: {in_part}");
+
+    let rename = server.request(
+        "textDocument/rename",
+        json!({"textDocument": {"uri": uri}, "position": position(1, 8), "newName": "brass"}),
+    );
+    let changes = &rename["result"]["changes"];
+    assert_eq!(changes[&uri].as_array().unwrap().len(), 1, "{rename}");
+    assert_eq!(
+        changes[&part].as_array().unwrap().len(),
+        1,
+        "the definition in the include: {rename}"
+    );
+    server.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
