@@ -53,7 +53,11 @@ pub fn triangles(count: usize) -> String {
     out.push_str("list\n");
     for i in 0..count {
         // Both surfaces in use: a benchmark scene must check clean.
-        out.push_str(if i % 2 == 0 { "triangle red" } else { "triangle blue" });
+        out.push_str(if i % 2 == 0 {
+            "triangle red"
+        } else {
+            "triangle blue"
+        });
         for _ in 0..9 {
             let _ = write!(out, " {:.7}", random.next_unit() * 600.0 - 300.0);
         }
