@@ -1,0 +1,131 @@
+// The extension in a real VS Code workbench: code-server with the packaged
+// .vsix installed, driven by Playwright in Debian's Chromium. Checks the
+// error squiggle, the hover on `fov`, the colour swatches and the preview
+// panel's image, and saves a screenshot.
+//
+//   CODE_SERVER=... RAYKIT_BIN=... [VSIX=...] node test/workbench.mjs out/screenshot.png
+import { spawn, execFileSync } from "node:child_process";
+import { mkdtempSync, mkdirSync, writeFileSync, cpSync } from "node:fs";
+import { tmpdir } from "node:os";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+import { chromium } from "playwright-core";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const codeServer = process.env.CODE_SERVER;
+const raykit = process.env.RAYKIT_BIN;
+const screenshot = process.argv[2] ?? path.join(tmpdir(), "raykit-workbench.png");
+const port = 18000 + (process.pid % 1000);
+
+const root = mkdtempSync(path.join(tmpdir(), "raykit-workbench-"));
+const extensions = path.join(root, "extensions");
+const userData = path.join(root, "user");
+const workspace = path.join(root, "workspace");
+mkdirSync(path.join(userData, "User"), { recursive: true });
+cpSync(path.join(here, "workbench"), workspace, { recursive: true });
+writeFileSync(
+  path.join(userData, "User", "settings.json"),
+  JSON.stringify({
+    "raykit.path": raykit,
+    "workbench.startupEditor": "none",
+    "security.workspace.trust.enabled": false,
+    "telemetry.telemetryLevel": "off",
+    "extensions.autoCheckUpdates": false,
+  }),
+);
+execFileSync(codeServer, ["--extensions-dir", extensions, "--install-extension", process.env.VSIX ?? path.join(here, "..", "raykit.vsix")], {
+  stdio: "inherit",
+});
+
+const server = spawn(
+  codeServer,
+  [
+    "--auth", "none", "--bind-addr", `127.0.0.1:${port}`, "--disable-telemetry", "--disable-update-check",
+    "--disable-workspace-trust", "--extensions-dir", extensions, "--user-data-dir", userData, workspace,
+  ],
+  { detached: true, stdio: "ignore" },
+);
+
+function check(what, ok) {
+  if (!ok) {
+    throw new Error(`FAILED: ${what}`);
+  }
+  console.log(`ok: ${what}`);
+}
+
+let browser;
+let failure;
+try {
+  browser = await chromium.launch({
+    executablePath: "/usr/bin/chromium",
+    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+      "--disable-component-update", "--disable-sync", "--no-first-run"],
+  });
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  for (let attempt = 0; ; attempt++) {
+    try {
+      await page.goto(`http://127.0.0.1:${port}/?folder=${encodeURIComponent(workspace)}`, { timeout: 10000 });
+      break;
+    } catch (error) {
+      if (attempt > 30) throw error;
+      await page.waitForTimeout(500);
+    }
+  }
+  await page.waitForSelector(".monaco-workbench", { timeout: 60000 });
+  check("the workbench loads", true);
+
+  await page.locator(".explorer-folders-view .monaco-list-row", { hasText: "scene.ray" }).first().click();
+  await page.waitForSelector(".editor-instance .monaco-editor .view-lines", { timeout: 30000 });
+  check("the scene opens", true);
+
+  await page.waitForSelector(".squiggly-error", { timeout: 60000 });
+  check("the error squiggle appears", true);
+
+  const fov = page.locator(".view-line span", { hasText: /^fov$/ }).first();
+  const box = await fov.boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  const hover = page.locator(".monaco-hover-content", { hasText: "34.52" });
+  await hover.first().waitFor({ state: "visible", timeout: 30000 });
+  check("the hover on fov shows the derived vfov", true);
+
+  await page.waitForSelector(".colorpicker-color-decoration", { timeout: 30000 });
+  check("colour swatches are shown", (await page.locator(".colorpicker-color-decoration").count()) >= 1);
+
+  await page.keyboard.press("Escape");
+  await page.keyboard.press("F1");
+  await page.keyboard.type("Raykit: Show Preview");
+  await page.keyboard.press("Enter");
+  await page.locator(".editor-instance .view-line").first().click();
+  await page.keyboard.press("Control+End");
+  await page.keyboard.press("ArrowUp");
+  await page.keyboard.press("End");
+  // The panel lists the short sphere's error until the scene is fixed.
+  await page.keyboard.type(" 0");
+  let image = null;
+  for (let attempt = 0; attempt < 120 && !image; attempt++) {
+    for (const frame of page.frames()) {
+      const found = await frame.$("img#preview").catch(() => null);
+      if (found) {
+        image = found;
+      }
+    }
+    if (!image) await page.waitForTimeout(500);
+  }
+  check("the preview panel shows an image", image !== null);
+  await page.waitForTimeout(500);
+  await page.screenshot({ path: screenshot });
+  console.log(`screenshot: ${screenshot}`);
+  console.log("raykit workbench: all checks passed");
+} catch (error) {
+  failure = error;
+  await browser?.contexts()[0]?.pages()[0]?.screenshot({ path: screenshot }).catch(() => undefined);
+} finally {
+  await browser?.close();
+  try {
+    process.kill(-server.pid, "SIGKILL");
+  } catch {}
+}
+if (failure) {
+  console.error(String(failure));
+  process.exit(1);
+}
