@@ -698,3 +698,31 @@ fn included_files_get_their_diagnostics_and_renames_reach_them() {
     server.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn editor_settings_add_include_dirs_and_defines() {
+    let dir = std::env::temp_dir().join(format!("raykit-lsp-settings-{}", std::process::id()));
+    let lib = dir.join("lib");
+    std::fs::create_dir_all(&lib).unwrap();
+    std::fs::write(lib.join("shapes.ray"), "#define BALL(r) sphere r 0 0 0\n").unwrap();
+    let uri = format!("file://{}", dir.join("scene.ray").display());
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(
+        &uri,
+        "light 1 point 0 0 5\n#include <shapes.ray>\nBALL(R)\n",
+    );
+    let before = server.diagnostics(&uri, 1);
+    assert!(
+        !errors(&before).is_empty(),
+        "no include dir yet: {before:?}"
+    );
+    server.notify(
+        "workspace/didChangeConfiguration",
+        json!({"settings": {"raykit": {"includeDirs": [lib.display().to_string()], "defines": ["R=2"]}}}),
+    );
+    let after = server.diagnostics(&uri, 1);
+    assert_eq!(errors(&after), Vec::<&Value>::new(), "{after:?}");
+    server.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -69,9 +69,38 @@ impl InlayChoice {
     }
 }
 
+/// What the editor's own settings add to `raykit.toml`: include
+/// directories and defines (after the file's, as `-I` and `-D` on the
+/// command line).
+#[derive(Clone, Default)]
+struct EditorPreprocess {
+    include_dirs: Vec<std::path::PathBuf>,
+    defines: Vec<String>,
+}
+
+impl EditorPreprocess {
+    fn update(&mut self, settings: &serde_json::Value) {
+        let strings = |key: &str| {
+            settings[key].as_array().map(|values| {
+                values
+                    .iter()
+                    .filter_map(|v| v.as_str().map(str::to_owned))
+                    .collect::<Vec<_>>()
+            })
+        };
+        if let Some(dirs) = strings("includeDirs") {
+            self.include_dirs = dirs.into_iter().map(Into::into).collect();
+        }
+        if let Some(defines) = strings("defines") {
+            self.defines = defines;
+        }
+    }
+}
+
 struct State {
     encoding: Encoding,
     inlay: InlayChoice,
+    preprocess: EditorPreprocess,
     documents: HashMap<Uri, Document>,
     /// The semantic tokens last sent for each document, by result id, so
     /// that a delta can be computed against them.
@@ -145,6 +174,7 @@ impl Backend {
                     parameters: true,
                     values: true,
                 },
+                preprocess: EditorPreprocess::default(),
                 documents: HashMap::new(),
                 sent_tokens: HashMap::new(),
                 next_result_id: 0,
@@ -260,9 +290,17 @@ impl Backend {
                 .as_ref()
                 .map(|path| path.display().to_string())
                 .unwrap_or_else(|| uri.as_str().to_owned());
+            let editor = self.state().preprocess.clone();
             let finished = tokio::task::spawn_blocking(move || {
                 let config = project_config(path.as_deref());
-                let options = analysis_options(&config);
+                let mut options = analysis_options(&config);
+                options.preprocess.include_dirs.extend(editor.include_dirs);
+                options.preprocess.defines.extend(
+                    editor
+                        .defines
+                        .iter()
+                        .map(|d| raykit_config::parse_define(d)),
+                );
                 let analysis = analyze(&name, path, text.into_bytes(), &options, &DiskLoader);
                 // A broken [lint] table is the CLI's to report; the editor
                 // goes on with the default rules.
@@ -282,6 +320,14 @@ impl Backend {
                 Some((newer, newer_text)) => (version, text) = (newer, newer_text),
                 None => return,
             }
+        }
+    }
+
+    /// Analyses every open document again, for a change outside them.
+    async fn reanalyze_all(&self) {
+        let open: Vec<Uri> = self.state().documents.keys().cloned().collect();
+        for uri in open {
+            self.analyze_and_publish(uri).await;
         }
     }
 
@@ -596,6 +642,7 @@ impl LanguageServer for Backend {
             state.encoding = encoding;
             if let Some(options) = &params.initialization_options {
                 state.inlay.update(options);
+                state.preprocess.update(options);
             }
         }
         let position_encoding = match encoding {
@@ -710,7 +757,17 @@ impl LanguageServer for Backend {
     }
 
     async fn did_change_configuration(&self, params: DidChangeConfigurationParams) {
-        self.state().inlay.update(&params.settings["raykit"]);
+        {
+            let mut state = self.state();
+            state.inlay.update(&params.settings["raykit"]);
+            state.preprocess.update(&params.settings["raykit"]);
+        }
+        self.reanalyze_all().await;
+    }
+
+    /// A `raykit.toml` (or an included file) changed on disk.
+    async fn did_change_watched_files(&self, _params: DidChangeWatchedFilesParams) {
+        self.reanalyze_all().await;
     }
 
     async fn did_close(&self, params: DidCloseTextDocumentParams) {
