@@ -70,22 +70,44 @@ pub fn analyze(
     options: &AnalysisOptions,
     loader: &dyn FileLoader,
 ) -> Analysis {
+    let never = || false;
+    analyze_unless(name, path, bytes, options, loader, &never)
+        .expect("an analysis that is never cancelled finishes")
+}
+
+/// As [`analyze`], but gives up (returning `None`) when `cancelled` says so
+/// between stages: the language server's answer to an edit that makes a
+/// running analysis of a large scene stale.
+pub fn analyze_unless(
+    name: &str,
+    path: Option<PathBuf>,
+    bytes: Vec<u8>,
+    options: &AnalysisOptions,
+    loader: &dyn FileLoader,
+    cancelled: &dyn Fn() -> bool,
+) -> Option<Analysis> {
     let mut db = SourceDb::new();
     let root = db.add(SourceFile::from_bytes(name, path, bytes));
     let mut preprocessed =
         raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
+    if cancelled() {
+        return None;
+    }
     let parse = raykit_parser::parse(&preprocessed, &db, root);
     if !options.keep_tokens {
         preprocessed.tokens = Vec::new();
     }
+    if cancelled() {
+        return None;
+    }
     let scene = raykit_scene::build(&parse.file, &options.build);
-    Analysis {
+    Some(Analysis {
         db,
         root,
         preprocessed,
         parse,
         scene,
-    }
+    })
 }
 
 /// Reads `path` and analyses it.

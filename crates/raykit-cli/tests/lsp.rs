@@ -726,3 +726,26 @@ fn editor_settings_add_include_dirs_and_defines() {
     server.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_edit_cancels_the_stale_analysis_of_a_large_scene() {
+    let large = raykit_scenegen::spheres(50_000);
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, &large);
+    server.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": "sphere 1 0 0\n"}]}),
+    );
+    let newest = server.diagnostics(URI, 2);
+    assert_eq!(errors(&newest).len(), 1, "{newest:?}");
+    let stale_published = server
+        .pending
+        .iter()
+        .any(|m| m["method"] == "textDocument/publishDiagnostics" && m["params"]["version"] == 1);
+    assert!(
+        !stale_published,
+        "the analysis of version 1 was stopped, not published"
+    );
+    server.stop();
+}

@@ -1,8 +1,9 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use raykit_analysis::{analyze, Analysis, AnalysisOptions, DiskLoader};
+use raykit_analysis::{analyze_unless, Analysis, AnalysisOptions, DiskLoader};
 use raykit_ide::{
     CompletionKind as IdeCompletionKind, InlayKind, SemanticKind, Symbol,
     SymbolKind as IdeSymbolKind,
@@ -36,6 +37,9 @@ struct Document {
     /// a newer one runs.
     analysis: Option<Arc<Analysed>>,
     analysing: bool,
+    /// Set when an edit makes the running analysis stale, which then stops
+    /// at its next stage.
+    running: Option<Arc<AtomicBool>>,
     /// The preview render running for this document, if any: a newer edit
     /// or preview request cancels it.
     preview: Option<raykit_render::CancelToken>,
@@ -290,7 +294,14 @@ impl Backend {
                 .as_ref()
                 .map(|path| path.display().to_string())
                 .unwrap_or_else(|| uri.as_str().to_owned());
-            let editor = self.state().preprocess.clone();
+            let (editor, stale) = {
+                let mut state = self.state();
+                let stale = Arc::new(AtomicBool::new(false));
+                if let Some(document) = state.documents.get_mut(&uri) {
+                    document.running = Some(stale.clone());
+                }
+                (state.preprocess.clone(), stale)
+            };
             let finished = tokio::task::spawn_blocking(move || {
                 let config = project_config(path.as_deref());
                 let mut options = analysis_options(&config);
@@ -301,16 +312,26 @@ impl Backend {
                         .iter()
                         .map(|d| raykit_config::parse_define(d)),
                 );
-                let analysis = analyze(&name, path, text.into_bytes(), &options, &DiskLoader);
+                let cancelled = || stale.load(Ordering::Relaxed);
+                let analysis = analyze_unless(
+                    &name,
+                    path,
+                    text.into_bytes(),
+                    &options,
+                    &DiskLoader,
+                    &cancelled,
+                )?;
                 // A broken [lint] table is the CLI's to report; the editor
                 // goes on with the default rules.
                 let settings = raykit_lint::LintSettings::from_config(&config).unwrap_or_default();
                 let findings = raykit_lint::lint(&analysis, &settings);
-                Analysed { analysis, findings }
+                Some(Analysed { analysis, findings })
             })
             .await;
             match finished {
-                Ok(analysed) => self.publish(&uri, version, Arc::new(analysed)).await,
+                Ok(Some(analysed)) => self.publish(&uri, version, Arc::new(analysed)).await,
+                // A newer edit made it stale; the next round takes that text.
+                Ok(None) => {}
                 Err(failure) => {
                     let message = format!("analysis of {} failed: {failure}", uri.as_str());
                     self.client.log_message(MessageType::ERROR, message).await;
@@ -731,6 +752,7 @@ impl LanguageServer for Backend {
                 version: document.version,
                 analysis: None,
                 analysing: false,
+                running: None,
                 preview: None,
             },
         );
@@ -751,6 +773,9 @@ impl LanguageServer for Backend {
             document.version = params.text_document.version;
             if let Some(render) = document.preview.take() {
                 render.cancel();
+            }
+            if let Some(stale) = &document.running {
+                stale.store(true, Ordering::Relaxed);
             }
         }
         self.analyze_and_publish(uri).await;
