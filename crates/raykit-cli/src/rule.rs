@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use clap::Args;
-use raykit_lint::{rules, Rule, RULES};
+use raykit_lint::{rules, RULES};
 
 #[derive(Args)]
 pub struct RuleArgs {
@@ -24,7 +24,7 @@ pub fn run(args: &RuleArgs) -> ExitCode {
     let name = args.rule.as_deref().unwrap_or_default();
     match rules::find(name) {
         Some(rule) => {
-            print!("{}", explain(rule));
+            print!("{}", rule.explain());
             ExitCode::SUCCESS
         }
         None => {
@@ -48,25 +48,4 @@ fn list() -> String {
             )
         })
         .collect()
-}
-
-fn explain(rule: &Rule) -> String {
-    let indent =
-        |text: &str| -> String { text.lines().map(|line| format!("    {line}\n")).collect() };
-    format!(
-        "{} {}: {}\ncategory: {}, default severity: {}{}\n\n{}\n\nBad:\n{}\nGood:\n{}",
-        rule.code,
-        rule.name,
-        rule.summary,
-        rule.category.as_str(),
-        rule.severity.as_str(),
-        match rule.found {
-            rules::Found::Lint => "",
-            rules::Found::Build => ", found while the scene is built",
-            rules::Found::Preprocessor => ", found by the preprocessor",
-        },
-        rule.explanation,
-        indent(rule.bad),
-        indent(rule.good),
-    )
 }

@@ -684,6 +684,12 @@ fn included_files_get_their_diagnostics_and_renames_reach_them() {
     let errors_there = errors(in_part["params"]["diagnostics"].as_array().unwrap()).len();
     assert_eq!(errors_there, 1, "the short sphere in part.ray: {in_part}");
 
+    let to_include = server.request(
+        "textDocument/definition",
+        json!({"textDocument": {"uri": uri}, "position": position(0, 12)}),
+    );
+    assert_eq!(to_include["result"]["uri"], part.as_str(), "{to_include}");
+
     let rename = server.request(
         "textDocument/rename",
         json!({"textDocument": {"uri": uri}, "position": position(1, 8), "newName": "brass"}),
@@ -746,6 +752,28 @@ fn an_edit_cancels_the_stale_analysis_of_a_large_scene() {
     assert!(
         !stale_published,
         "the analysis of version 1 was stopped, not published"
+    );
+    server.stop();
+}
+
+#[test]
+fn rule_findings_link_to_their_explanation() {
+    let mut server = Server::opened(URI, "sphere 1 0 0 0\n");
+    server.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": "sphere 1 0 0 0\n"}]}),
+    );
+    let diagnostics = server.diagnostics(URI, 2);
+    let no_light = diagnostics
+        .iter()
+        .find(|d| d["code"] == "no-light")
+        .unwrap_or_else(|| panic!("{diagnostics:?}"));
+    assert_eq!(no_light["codeDescription"]["href"], "raykit-rule:no-light");
+    let explanation = server.request("raykit/ruleExplanation", json!({"name": "no-light"}));
+    let text = explanation["result"].as_str().unwrap();
+    assert!(
+        text.starts_with("RK401 no-light:") && text.contains("Bad:") && text.contains("Good:"),
+        "{text}"
     );
     server.stop();
 }

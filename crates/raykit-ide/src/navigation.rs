@@ -13,10 +13,38 @@ fn definition_at(analysis: &Analysis, file: FileId, offset: u32) -> Option<Defin
     }
 }
 
-/// Where the name under the cursor is defined.
+/// Where the name under the cursor is defined: a surface, object or
+/// variable's definition, a macro's `#define`, or the file an `#include`
+/// names (its start).
 pub fn definition(analysis: &Analysis, file: FileId, offset: u32) -> Option<Span> {
-    let id = definition_at(analysis, file, offset)?;
-    Some(analysis.scene.names.definition(id).span)
+    if let Some(id) = definition_at(analysis, file, offset) {
+        return Some(analysis.scene.names.definition(id).span);
+    }
+    let pre = &analysis.preprocessed;
+    if let Some(include) = pre
+        .includes
+        .iter()
+        .find(|include| include.path_span.file == file && include.path_span.contains(offset))
+    {
+        return include.resolved.map(|target| Span::new(target, 0, 0));
+    }
+    macro_definition(analysis, file, offset)
+}
+
+/// The `#define` in force for the macro use under the cursor.
+fn macro_definition(analysis: &Analysis, file: FileId, offset: u32) -> Option<Span> {
+    let text = &analysis.db.get(file).text;
+    let word = raykit_lexer::tokenize(text).into_iter().find(|t| {
+        t.kind == raykit_lexer::TokenKind::Name && t.start <= offset && offset < t.end()
+    })?;
+    let name = &text[word.range()];
+    let before = |span: Span| span.file != file || span.start < word.start;
+    analysis
+        .preprocessed
+        .macros
+        .iter()
+        .rfind(|m| m.name == name && before(m.name_span))
+        .map(|m| m.name_span)
 }
 
 /// Every use of the name under the cursor, its definition first when
@@ -42,6 +70,19 @@ pub fn references(
 mod tests {
     use super::*;
     use crate::tests::analyse;
+
+    #[test]
+    fn macros_and_includes_lead_to_their_definitions() {
+        let text = "#define R 2\n#define R 3\nsphere R 0 0 0\n";
+        let analysis = analyse(text);
+        let at = text.find("R 0").unwrap() as u32;
+        let target = definition(&analysis, analysis.root, at).unwrap();
+        assert_eq!(
+            target.start as usize,
+            text.find("R 3").unwrap(),
+            "the definition in force"
+        );
+    }
 
     #[test]
     fn definitions_and_references_of_a_surface() {

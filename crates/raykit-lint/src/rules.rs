@@ -66,6 +66,31 @@ pub struct Rule {
     pub good: &'static str,
 }
 
+impl Rule {
+    /// The full explanation, as `raykit rule NAME` prints it and the
+    /// language server's rule links show it.
+    pub fn explain(&self) -> String {
+        let indent =
+            |text: &str| -> String { text.lines().map(|line| format!("    {line}\n")).collect() };
+        format!(
+            "{} {}: {}\ncategory: {}, default severity: {}{}\n\n{}\n\nBad:\n{}\nGood:\n{}",
+            self.code,
+            self.name,
+            self.summary,
+            self.category.as_str(),
+            self.severity.as_str(),
+            match self.found {
+                Found::Lint => "",
+                Found::Build => ", found while the scene is built",
+                Found::Preprocessor => ", found by the preprocessor",
+            },
+            self.explanation,
+            indent(self.bad),
+            indent(self.good),
+        )
+    }
+}
+
 /// Looks a rule up by name or code (`unused-surface`, `RK204`, `rk204`).
 pub fn find(name_or_code: &str) -> Option<&'static Rule> {
     RULES

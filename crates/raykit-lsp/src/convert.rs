@@ -6,6 +6,9 @@ use raykit_diagnostics::{Diagnostic, Severity};
 use raykit_span::{Encoding, FileId, LineCol, SourceFile, Span};
 use tower_lsp_server::ls_types as lsp;
 
+/// The URI scheme of links to a rule's explanation: `raykit-rule:no-light`.
+pub const RULE_SCHEME: &str = "raykit-rule";
+
 pub fn position(file: &SourceFile, offset: u32, encoding: Encoding) -> lsp::Position {
     let at = file.lines().line_col(&file.text, offset, encoding);
     lsp::Position::new(at.line, at.col)
@@ -74,8 +77,14 @@ pub fn diagnostic(
         message.push_str("\n\nnote: ");
         message.push_str(note);
     }
+    // A lint rule's explanation, served by the `raykit/ruleExplanation`
+    // request (the VS Code extension opens these links).
+    let code_description = raykit_lint::rules::by_name(diagnostic.code)
+        .and_then(|rule| format!("{RULE_SCHEME}:{}", rule.name).parse().ok())
+        .map(|href| lsp::CodeDescription { href });
     lsp::Diagnostic {
         range: range(file, diagnostic.span, encoding),
+        code_description,
         severity: Some(severity),
         code: Some(lsp::NumberOrString::String(diagnostic.code.to_owned())),
         source: Some("raykit".to_owned()),

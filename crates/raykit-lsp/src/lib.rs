@@ -28,7 +28,8 @@ pub fn run_stdio() -> std::io::Result<()> {
         .build()?;
     runtime.block_on(async {
         let mut builder = LspService::build(Backend::new)
-            .custom_method(transport::INVALID_MESSAGE, Backend::invalid_message);
+            .custom_method(transport::INVALID_MESSAGE, Backend::invalid_message)
+            .custom_method("raykit/ruleExplanation", Backend::rule_explanation);
         if std::env::var_os(FAULT_INJECTION).is_some() {
             builder = builder.custom_method("raykit/panicForTesting", Backend::panic_for_testing);
         }

@@ -194,6 +194,15 @@ impl Backend {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    /// `raykit/ruleExplanation` with `{name}` (a rule's name or code): the
+    /// text `raykit rule NAME` prints, for the links in diagnostics.
+    pub async fn rule_explanation(&self, params: serde_json::Value) -> Result<String> {
+        let name = params["name"].as_str().unwrap_or_default();
+        raykit_lint::rules::find(name)
+            .map(raykit_lint::Rule::explain)
+            .ok_or_else(|| jsonrpc::Error::invalid_params(format!("no rule named `{name}`")))
+    }
+
     /// Answers a message the transport guard could not pass on.
     pub async fn invalid_message(&self, params: serde_json::Value) -> Result<serde_json::Value> {
         let mut error = jsonrpc::Error::parse_error();

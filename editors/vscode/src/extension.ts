@@ -133,6 +133,11 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
   context.subscriptions.push(
     output,
     vscode.commands.registerCommand("raykit.showPreview", () => preview.show(context)),
+    // Diagnostics link to `raykit-rule:NAME`; the server explains the rule.
+    vscode.workspace.registerTextDocumentContentProvider("raykit-rule", {
+      provideTextDocumentContent: (uri) =>
+        client?.sendRequest<string>("raykit/ruleExplanation", { name: uri.path }) ?? "The raykit server is not running.",
+    }),
     vscode.commands.registerCommand("raykit.renderToPng", () => renderToPng(output)),
     vscode.workspace.onDidChangeTextDocument((event) => {
       if (event.document === vscode.window.activeTextEditor?.document) {
