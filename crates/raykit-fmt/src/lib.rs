@@ -68,7 +68,7 @@ use raykit_lexer::{Token, TokenKind};
 use raykit_preprocessor::FileLoader;
 use raykit_span::{SourceDb, SourceFile};
 
-pub use raykit_preprocessor::Options as PreprocessOptions;
+pub use raykit_preprocessor::{NoFiles, Options as PreprocessOptions};
 
 /// One level of indentation.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -137,21 +137,9 @@ pub fn syntax_error_offsets(
         .collect()
 }
 
-/// Reads no file: for text formatted on its own, where an `#include`
-/// cannot be followed. Macros defined in included files are then unknown,
-/// and an item whose parse needs them is kept as written.
-pub struct NoFiles;
-
-impl FileLoader for NoFiles {
-    fn load(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        Err(std::io::Error::new(
-            std::io::ErrorKind::NotFound,
-            format!("{} is not read when formatting text alone", path.display()),
-        ))
-    }
-}
-
-/// Formats `text` on its own (includes not followed).
+/// Formats `text` on its own: includes are not followed, so macros defined
+/// in included files are unknown and an item whose parse needs them is kept
+/// as written.
 pub fn format(text: &str, options: &FormatOptions) -> String {
     format_file(text, None, &PreprocessOptions::default(), &NoFiles, options)
 }

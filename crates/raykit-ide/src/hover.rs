@@ -61,8 +61,12 @@ fn expression_value(analysis: &Analysis, text: &str) -> Option<String> {
     let mut db = raykit_span::SourceDb::new();
     let probe = format!("define raykit-hover {text}\n");
     let root = db.add(raykit_span::SourceFile::from_text("<hover>", None, probe));
-    let preprocessed =
-        raykit_preprocessor::preprocess(&mut db, root, &Default::default(), &NoFiles);
+    let preprocessed = raykit_preprocessor::preprocess(
+        &mut db,
+        root,
+        &Default::default(),
+        &raykit_preprocessor::NoFiles,
+    );
     let parsed = raykit_parser::parse(&preprocessed, &db, root);
     let [item] = &parsed.file.items[..] else {
         return None;
@@ -77,18 +81,6 @@ fn expression_value(analysis: &Analysis, text: &str) -> Option<String> {
     } else {
         format!("= {shown}")
     })
-}
-
-/// Reads no file: an expression on its own includes nothing.
-struct NoFiles;
-
-impl raykit_preprocessor::FileLoader for NoFiles {
-    fn load(&self, path: &std::path::Path) -> std::io::Result<Vec<u8>> {
-        Err(std::io::Error::new(
-            std::io::ErrorKind::NotFound,
-            path.display().to_string(),
-        ))
-    }
 }
 
 /// On a number: which argument of which keyword it is; on a parenthesised

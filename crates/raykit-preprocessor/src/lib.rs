@@ -184,6 +184,20 @@ impl FileLoader for DiskLoader {
     }
 }
 
+/// Reads no file: for text taken on its own (a formatter's input, an
+/// expression under the cursor), where an `#include` cannot be followed.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoFiles;
+
+impl FileLoader for NoFiles {
+    fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
+        Err(io::Error::new(
+            io::ErrorKind::NotFound,
+            format!("{} is not read: the text stands on its own", path.display()),
+        ))
+    }
+}
+
 /// Bounds that keep hostile or broken input from hanging the preprocessor
 /// or exhausting memory. Each one, when hit, is an error that names it.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use raykit_analysis::{analyze_path, AnalysisOptions};
-use raykit_render::compare::{mean_error, Picture};
+use raykit_render::compare::mean_error;
 use raykit_render::{render, RenderOptions, Resources};
 use raykit_scene::Convention;
 
@@ -65,19 +65,7 @@ fn main() {
         let reference = image::open(Path::new(RENDERS).join(format!("{name}.png")))
             .expect("reference")
             .to_rgb8();
-        let score = mean_error(
-            &Picture {
-                width: ours.width(),
-                height: ours.height(),
-                rgb: ours.as_raw(),
-            },
-            &Picture {
-                width: reference.width(),
-                height: reference.height(),
-                rgb: reference.as_raw(),
-            },
-            16,
-        );
+        let score = mean_error(&(&ours).into(), &(&reference).into(), 16);
         let notes: Vec<String> = rendered
             .diagnostics
             .iter()

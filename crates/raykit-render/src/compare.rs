@@ -10,6 +10,16 @@ pub struct Picture<'a> {
     pub rgb: &'a [u8],
 }
 
+impl<'a> From<&'a image::RgbImage> for Picture<'a> {
+    fn from(image: &'a image::RgbImage) -> Self {
+        Picture {
+            width: image.width(),
+            height: image.height(),
+            rgb: image.as_raw(),
+        }
+    }
+}
+
 /// `picture` averaged down to `size` x `size`.
 pub fn downscale(picture: &Picture<'_>, size: u32) -> Vec<[f64; 3]> {
     let mut sums = vec![([0.0f64; 3], 0u32); (size * size) as usize];

@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use raykit_analysis::{analyze_path, AnalysisOptions};
-use raykit_render::compare::{mean_error, Picture};
+use raykit_render::compare::mean_error;
 use raykit_render::{render, RenderOptions, Resources};
 
 const SCENES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/render");
@@ -68,19 +68,7 @@ fn own_scenes_match_their_golden_images() {
         let golden = image::open(&golden_path)
             .unwrap_or_else(|err| panic!("{}: {err} (bless to create it)", golden_path.display()))
             .to_rgb8();
-        let score = mean_error(
-            &Picture {
-                width: ours.width(),
-                height: ours.height(),
-                rgb: ours.as_raw(),
-            },
-            &Picture {
-                width: golden.width(),
-                height: golden.height(),
-                rgb: golden.as_raw(),
-            },
-            16,
-        );
+        let score = mean_error(&(&ours).into(), &(&golden).into(), 16);
         println!("{} {score:.4}", scene.display());
         if score > TOLERANCE {
             failures.push(format!("{}: {score:.4}", scene.display()));
