@@ -1,10 +1,30 @@
 use std::collections::HashMap;
 use std::fmt;
+use std::ops::Range;
 
 use ariadne::{Cache, Color, Config, IndexType, Label as AriadneLabel, Report, ReportKind, Source};
-use raykit_span::{FileId, SourceDb};
+use raykit_span::{FileId, SourceDb, Span};
 
 use crate::{Diagnostic, Severity};
+
+/// Source lines longer than this many bytes are shown clipped to windows
+/// around the label ends on them: a report must not print a 100 MB line.
+pub const MAX_SHOWN_LINE: usize = 400;
+/// Bytes shown on each side of a label end on a clipped line.
+const CLIP_CONTEXT: usize = 60;
+/// Stands for the text left out of a clipped line.
+const ELISION: &str = "…";
+/// Messages, labels and notes are clipped to this many bytes (one may
+/// quote a name that is the whole of a huge file).
+const MAX_MESSAGE: usize = 1000;
+
+/// Which text ariadne is shown for a file: the whole of it, or this
+/// diagnostic's excerpt with long lines clipped.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+enum SourceKey {
+    Whole(FileId),
+    Excerpt(FileId),
+}
 
 /// Renders diagnostics for the terminal. Keeps the ariadne view of each file
 /// it has shown, so rendering many diagnostics of one large file splits its
@@ -13,6 +33,8 @@ pub struct Renderer<'db> {
     db: &'db SourceDb,
     color: bool,
     sources: HashMap<FileId, Source<String>>,
+    /// The excerpts of the diagnostic being rendered.
+    excerpts: HashMap<FileId, Source<String>>,
 }
 
 impl<'db> Renderer<'db> {
@@ -21,6 +43,7 @@ impl<'db> Renderer<'db> {
             db,
             color,
             sources: HashMap::new(),
+            excerpts: HashMap::new(),
         }
     }
 
@@ -30,7 +53,11 @@ impl<'db> Renderer<'db> {
             Severity::Warning => ReportKind::Warning,
             Severity::Info | Severity::Hint => ReportKind::Advice,
         };
-        let primary = (diagnostic.span.file, diagnostic.span.range());
+        let spans: Vec<Span> = std::iter::once(diagnostic.span)
+            .chain(diagnostic.related.iter().map(|label| label.span))
+            .collect();
+        let places = self.place_spans(&spans);
+        let primary = places[0].clone();
         let mut report = Report::build(kind, primary.clone())
             .with_config(
                 Config::default()
@@ -38,54 +65,304 @@ impl<'db> Renderer<'db> {
                     .with_color(self.color),
             )
             .with_code(diagnostic.code)
-            .with_message(&diagnostic.message);
+            .with_message(clip_message(&diagnostic.message));
         let main_label = if diagnostic.label.is_empty() {
             &diagnostic.message
         } else {
             &diagnostic.label
         };
-        let mut label = AriadneLabel::new(primary).with_message(main_label);
+        let mut label = AriadneLabel::new(primary).with_message(clip_message(main_label));
         if self.color {
             label = label.with_color(Color::Red);
         }
         report = report.with_label(label);
-        for related in &diagnostic.related {
-            let mut label = AriadneLabel::new((related.span.file, related.span.range()))
-                .with_message(&related.message);
+        for (related, place) in diagnostic.related.iter().zip(&places[1..]) {
+            let mut label =
+                AriadneLabel::new(place.clone()).with_message(clip_message(&related.message));
             if self.color {
                 label = label.with_color(Color::Blue);
             }
             report = report.with_label(label);
         }
         for note in &diagnostic.notes {
-            report = report.with_note(note);
+            report = report.with_note(clip_message(note));
         }
         for fix in &diagnostic.fixes {
-            report = report.with_help(&fix.title);
+            report = report.with_help(clip_message(&fix.title));
         }
         let mut out = Vec::new();
         // Writing into a Vec cannot fail; a missing source only loses context lines.
         let _ = report.finish().write(&mut *self, &mut out);
-        String::from_utf8_lossy(&out).into_owned()
+        let mut text = String::from_utf8_lossy(&out).into_owned();
+        self.restore_header_columns(&spans, &places, &mut text);
+        text
+    }
+
+    /// Where ariadne is to find each span: in the whole file, or, when a
+    /// line the diagnostic shows is too long, in an excerpt of the file.
+    fn place_spans(&mut self, spans: &[Span]) -> Vec<(SourceKey, Range<usize>)> {
+        self.excerpts.clear();
+        let mut excerpt_maps: HashMap<FileId, Option<Excerpt>> = HashMap::new();
+        spans
+            .iter()
+            .map(|span| {
+                let excerpt = excerpt_maps.entry(span.file).or_insert_with(|| {
+                    let ends: Vec<usize> = spans
+                        .iter()
+                        .filter(|other| other.file == span.file)
+                        .flat_map(|other| [other.start as usize, other.end as usize])
+                        .collect();
+                    self.whole(span.file)
+                        .and_then(|source| Excerpt::of(source, &ends))
+                });
+                match excerpt {
+                    Some(excerpt) => {
+                        self.excerpts
+                            .entry(span.file)
+                            .or_insert_with(|| Source::from(excerpt.text.clone()));
+                        let range =
+                            excerpt.map(span.start as usize)..excerpt.map(span.end as usize);
+                        (SourceKey::Excerpt(span.file), range)
+                    }
+                    None => (SourceKey::Whole(span.file), span.range()),
+                }
+            })
+            .collect()
+    }
+
+    /// ariadne counts a header's column in the text it is shown, which for
+    /// an excerpt lacks the start of a clipped line: put back the column of
+    /// the whole file. Lines are the same, as an excerpt keeps every line
+    /// break before it.
+    fn restore_header_columns(
+        &mut self,
+        spans: &[Span],
+        places: &[(SourceKey, Range<usize>)],
+        text: &mut String,
+    ) {
+        let mut done: Vec<FileId> = Vec::new();
+        for (span, (key, range)) in spans.iter().zip(places) {
+            if !matches!(key, SourceKey::Excerpt(_)) || done.contains(&span.file) {
+                continue;
+            }
+            done.push(span.file);
+            let shown = self
+                .excerpts
+                .get(&span.file)
+                .and_then(|s| header_position(s, range.start));
+            let whole = self
+                .whole(span.file)
+                .and_then(|s| header_position(s, span.start as usize));
+            let (Some((line, shown_col)), Some((_, true_col))) = (shown, whole) else {
+                continue;
+            };
+            let name = &self.db.get(span.file).name;
+            let written = format!(" {name}:{line}:{shown_col} ");
+            // The first line is the message; headers come after it.
+            let from = text.find('\n').unwrap_or(0);
+            if let Some(at) = text[from..].find(&written) {
+                let at = from + at;
+                text.replace_range(
+                    at..at + written.len(),
+                    &format!(" {name}:{line}:{true_col} "),
+                );
+            }
+        }
+    }
+
+    /// The whole file as ariadne sees it, built on first use.
+    fn whole(&mut self, file: FileId) -> Option<&Source<String>> {
+        let db = self.db;
+        if (file.0 as usize) >= db.len() {
+            return None;
+        }
+        Some(
+            self.sources
+                .entry(file)
+                .or_insert_with(|| Source::from(ariadne_text(&db.get(file).text))),
+        )
     }
 }
 
-impl Cache<FileId> for Renderer<'_> {
-    type Storage = String;
+/// The text as ariadne is to see it. ariadne also ends lines at vertical
+/// tab, form feed, NEL and the Unicode line and paragraph separators, which
+/// to raykit (and rayshade) are blanks: each becomes a blank of the same
+/// length in bytes and characters, so lines and columns agree with raykit's.
+fn ariadne_text(text: &str) -> String {
+    if !text.contains(['\x0B', '\x0C', '\u{85}', '\u{2028}', '\u{2029}']) {
+        return text.to_owned();
+    }
+    text.chars()
+        .map(|c| match c {
+            '\x0B' | '\x0C' => ' ',
+            '\u{85}' => '\u{a0}',
+            '\u{2028}' | '\u{2029}' => '\u{2002}',
+            other => other,
+        })
+        .collect()
+}
 
-    fn fetch(&mut self, id: &FileId) -> Result<&Source<String>, impl fmt::Debug> {
-        let db = self.db;
-        if (id.0 as usize) >= db.len() {
-            return Err(format!("no file {}", id.0));
+/// The 1-based line and column ariadne writes in a header for `offset`.
+fn header_position(source: &Source<String>, offset: usize) -> Option<(usize, usize)> {
+    let (line, index, byte_col) = source.get_byte_line(offset)?;
+    let line_text = source.get_line_text(line)?;
+    let prefix = line_text.get(..byte_col.min(line_text.len()))?;
+    Some((index + 1, prefix.chars().count() + 1))
+}
+
+fn clip_message(message: &str) -> String {
+    if message.len() <= MAX_MESSAGE {
+        return message.to_owned();
+    }
+    let mut end = MAX_MESSAGE;
+    while !message.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}{ELISION}", &message[..end])
+}
+
+/// The part of a file that one diagnostic shows, with long lines clipped:
+/// an empty line for each line before the first shown (so that ariadne
+/// numbers lines as in the file), then the shown lines, each one longer
+/// than [`MAX_SHOWN_LINE`] cut down to windows around the label ends on it.
+struct Excerpt {
+    text: String,
+    /// Copied stretches: (offset in the file, offset in `text`, length).
+    pieces: Vec<(usize, usize, usize)>,
+}
+
+impl Excerpt {
+    /// `None` when every line from the first label end to the last is short
+    /// enough to be shown whole, or an end lies outside the file.
+    fn of(source: &Source<String>, ends: &[usize]) -> Option<Excerpt> {
+        let lines: Vec<usize> = ends
+            .iter()
+            .map(|&end| source.get_byte_line(end).map(|(_, index, _)| index))
+            .collect::<Option<_>>()?;
+        let first = *lines.iter().min()?;
+        let last = *lines.iter().max()?;
+        let shown = first..last + 1;
+        let short = |index: usize| {
+            source
+                .line(index)
+                .and_then(|line| source.get_line_text(line))
+                .is_none_or(|text| text.len() <= MAX_SHOWN_LINE)
+        };
+        if shown.clone().all(short) {
+            return None;
         }
-        Ok(self
-            .sources
-            .entry(*id)
-            .or_insert_with(|| Source::from(db.get(*id).text.to_string())))
+        let full = source.text();
+        let mut excerpt = Excerpt {
+            text: "\n".repeat(first),
+            pieces: Vec::new(),
+        };
+        for index in shown {
+            let line = source.line(index)?;
+            let line_text = source.get_line_text(line)?;
+            let start = line_text.as_ptr() as usize - full.as_ptr() as usize;
+            let end = start + line_text.len();
+            if line_text.len() <= MAX_SHOWN_LINE {
+                excerpt.copy(full, start..end);
+                continue;
+            }
+            let content_end = start
+                + line_text
+                    .trim_end_matches([
+                        '\r', '\n', '\x0B', '\x0C', '\u{85}', '\u{2028}', '\u{2029}',
+                    ])
+                    .len();
+            let mut windows: Vec<Range<usize>> = Vec::new();
+            for (&at, _) in ends.iter().zip(&lines).filter(|(_, &on)| on == index) {
+                let near = at.min(content_end);
+                let from = floor_boundary(full, near.saturating_sub(CLIP_CONTEXT).max(start));
+                let to = if at > content_end {
+                    // An end inside the line break: the break is kept whole.
+                    end
+                } else {
+                    ceil_boundary(full, (near + CLIP_CONTEXT).min(content_end))
+                };
+                windows.push(from..to);
+            }
+            if windows.is_empty() {
+                // A line inside a label spanning several lines.
+                windows.push(start..ceil_boundary(full, (start + CLIP_CONTEXT).min(content_end)));
+            }
+            windows.sort_by_key(|w| w.start);
+            let mut cursor = start;
+            for window in merge(windows) {
+                if window.start > cursor {
+                    excerpt.text.push_str(ELISION);
+                }
+                excerpt.copy(full, window.clone());
+                cursor = window.end;
+            }
+            if cursor < content_end {
+                excerpt.text.push_str(ELISION);
+            }
+            if cursor < end && end > content_end {
+                excerpt.text.push('\n');
+            }
+        }
+        Some(excerpt)
     }
 
-    fn display<'a>(&self, id: &'a FileId) -> Option<impl fmt::Display + 'a> {
-        Some(self.db.get(*id).name.clone())
+    fn copy(&mut self, full: &str, range: Range<usize>) {
+        self.pieces
+            .push((range.start, self.text.len(), range.len()));
+        self.text.push_str(&full[range]);
+    }
+
+    /// Where a label end of the file lies in the excerpt.
+    fn map(&self, offset: usize) -> usize {
+        let at = self
+            .pieces
+            .partition_point(|&(from, _, len)| from + len < offset);
+        match self.pieces.get(at) {
+            Some(&(from, to, len)) if from <= offset => to + (offset - from).min(len),
+            _ => self.text.len(),
+        }
+    }
+}
+
+/// Overlapping or touching windows, sorted by start, joined.
+fn merge(windows: Vec<Range<usize>>) -> Vec<Range<usize>> {
+    let mut merged: Vec<Range<usize>> = Vec::new();
+    for window in windows {
+        match merged.last_mut() {
+            Some(last) if window.start <= last.end => last.end = last.end.max(window.end),
+            _ => merged.push(window),
+        }
+    }
+    merged
+}
+
+fn floor_boundary(text: &str, mut at: usize) -> usize {
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    at
+}
+
+fn ceil_boundary(text: &str, mut at: usize) -> usize {
+    while !text.is_char_boundary(at) {
+        at += 1;
+    }
+    at
+}
+
+impl Cache<SourceKey> for Renderer<'_> {
+    type Storage = String;
+
+    fn fetch(&mut self, key: &SourceKey) -> Result<&Source<String>, impl fmt::Debug> {
+        match *key {
+            SourceKey::Whole(file) => self.whole(file).ok_or(file),
+            SourceKey::Excerpt(file) => self.excerpts.get(&file).ok_or(file),
+        }
+    }
+
+    fn display<'a>(&self, key: &'a SourceKey) -> Option<impl fmt::Display + 'a> {
+        let (SourceKey::Whole(file) | SourceKey::Excerpt(file)) = *key;
+        ((file.0 as usize) < self.db.len()).then(|| self.db.get(file).name.clone())
     }
 }
 
@@ -117,5 +394,102 @@ mod tests {
         assert!(text.contains("scene.ray:2:1"), "{text}");
         assert!(text.contains("`sphere` takes 4 numbers, found 3"), "{text}");
         assert!(text.contains("a sphere is"), "{text}");
+    }
+
+    /// A scene with one long line: `head`, `filler` bytes of spaces, then
+    /// `tail`, and a second short line.
+    fn long_line_db(head: &str, filler: usize, tail: &str) -> (SourceDb, FileId) {
+        let mut db = SourceDb::new();
+        let text = format!("{head}{}{tail}\nsphere 1 0 0 0\n", " ".repeat(filler));
+        let file = db.add(SourceFile::from_text("long.ray", None, text));
+        (db, file)
+    }
+
+    #[test]
+    fn a_long_line_is_clipped_around_the_span_with_the_true_column() {
+        let (db, file) = long_line_db("eyep 0 0 0", 200_000, "bogus");
+        let at = 10 + 200_000;
+        let diagnostic = Diagnostic::error(
+            "syntax",
+            Span::new(file, at, at + 5),
+            "`bogus` starts no item",
+        );
+        let text = render(&db, &diagnostic, false);
+        assert!(text.len() < 2_000, "{} bytes: {text}", text.len());
+        assert!(text.contains(&format!("long.ray:1:{}", at + 1)), "{text}");
+        assert!(text.contains("…"), "{text}");
+        assert!(text.contains("bogus"), "{text}");
+        assert!(
+            !text.contains("eyep"),
+            "the far start of the line is left out: {text}"
+        );
+    }
+
+    #[test]
+    fn a_span_at_the_start_of_a_long_line_keeps_its_start() {
+        let (db, file) = long_line_db("eyep 0 0 0", 100_000, "x");
+        let diagnostic = Diagnostic::error("syntax", Span::new(file, 0, 4), "eyep here");
+        let text = render(&db, &diagnostic, false);
+        assert!(text.len() < 2_000, "{} bytes", text.len());
+        assert!(text.contains("long.ray:1:1"), "{text}");
+        assert!(text.contains("eyep 0 0 0"), "{text}");
+    }
+
+    #[test]
+    fn a_span_covering_a_long_line_shows_both_ends() {
+        let (db, file) = long_line_db("start", 50_000, "stop");
+        let end = 5 + 50_000 + 4;
+        let diagnostic = Diagnostic::error("syntax", Span::new(file, 0, end), "all of it")
+            .with_related(Span::new(file, end + 1, end + 7), "and the sphere");
+        let text = render(&db, &diagnostic, false);
+        assert!(text.len() < 3_000, "{} bytes", text.len());
+        assert!(text.contains("start") && text.contains("stop"), "{text}");
+        assert!(
+            text.contains(" 2 │ sphere 1 0 0 0"),
+            "the next line is line 2: {text}"
+        );
+    }
+
+    #[test]
+    fn a_long_line_below_others_keeps_its_line_number() {
+        let mut db = SourceDb::new();
+        let text = format!("a\nb\nc\n{}oops\n", "1 ".repeat(10_000));
+        let file = db.add(SourceFile::from_text("deep.ray", None, text));
+        let at = 6 + 20_000;
+        let diagnostic = Diagnostic::error("syntax", Span::new(file, at, at + 4), "oops");
+        let text = render(&db, &diagnostic, false);
+        assert!(text.contains(&format!("deep.ray:4:{}", 20_001)), "{text}");
+        assert!(text.contains(" 4 │ …"), "{text}");
+        assert!(text.len() < 2_000, "{} bytes", text.len());
+    }
+
+    #[test]
+    fn form_feeds_do_not_end_lines() {
+        let mut db = SourceDb::new();
+        let file = db.add(SourceFile::from_text(
+            "ff.ray",
+            None,
+            "eyep 0 0 0 \x0c lookp 0 0 0\nbogus\n",
+        ));
+        let at = 25;
+        let diagnostic = Diagnostic::error("syntax", Span::new(file, at, at + 5), "bogus");
+        assert_eq!(db.get(file).line_col(at).line, 1);
+        let text = render(&db, &diagnostic, false);
+        assert!(text.contains("ff.ray:2:1"), "{text}");
+    }
+
+    #[test]
+    fn a_huge_message_is_clipped() {
+        let mut db = SourceDb::new();
+        let file = db.add(SourceFile::from_text("m.ray", None, "x\n"));
+        let name = "n".repeat(1_000_000);
+        let diagnostic = Diagnostic::error(
+            "undefined-name",
+            Span::new(file, 0, 1),
+            format!("`{name}` is not defined"),
+        );
+        let text = render(&db, &diagnostic, false);
+        assert!(text.len() < 5_000, "{} bytes", text.len());
+        assert!(text.contains("m.ray:1:1"), "{text}");
     }
 }
