@@ -3,7 +3,7 @@ use std::fmt;
 use std::ops::Range;
 
 use ariadne::{Cache, Color, Config, IndexType, Label as AriadneLabel, Report, ReportKind, Source};
-use raykit_span::{FileId, SourceDb, Span};
+use raykit_span::{FileId, SourceDb, SourceFile, Span};
 
 use crate::{Diagnostic, Severity};
 
@@ -112,8 +112,10 @@ impl<'db> Renderer<'db> {
                         .filter(|other| other.file == span.file)
                         .flat_map(|other| [other.start as usize, other.end as usize])
                         .collect();
-                    self.whole(span.file)
-                        .and_then(|source| Excerpt::of(source, &ends))
+                    let db = self.db;
+                    ((span.file.0 as usize) < db.len())
+                        .then(|| Excerpt::of(db.get(span.file), &ends))
+                        .flatten()
                 });
                 match excerpt {
                     Some(excerpt) => {
@@ -150,13 +152,19 @@ impl<'db> Renderer<'db> {
                 .excerpts
                 .get(&span.file)
                 .and_then(|s| header_position(s, range.start));
-            let whole = self
-                .whole(span.file)
-                .and_then(|s| header_position(s, span.start as usize));
-            let (Some((line, shown_col)), Some((_, true_col))) = (shown, whole) else {
+            let file = self.db.get(span.file);
+            let whole = file.text.get(..span.start as usize).map(|before| {
+                let line = file.line_col(span.start).line;
+                let line_start = file.lines().line_start(line).unwrap_or(0) as usize;
+                before
+                    .get(line_start..)
+                    .map_or(0, |text| text.chars().count())
+                    + 1
+            });
+            let (Some((line, shown_col)), Some(true_col)) = (shown, whole) else {
                 continue;
             };
-            let name = &self.db.get(span.file).name;
+            let name = &file.name;
             let written = format!(" {name}:{line}:{shown_col} ");
             // The first line is the message; headers come after it.
             let from = text.find('\n').unwrap_or(0);
@@ -189,7 +197,11 @@ impl<'db> Renderer<'db> {
 /// to raykit (and rayshade) are blanks: each becomes a blank of the same
 /// length in bytes and characters, so lines and columns agree with raykit's.
 fn ariadne_text(text: &str) -> String {
-    if !text.contains(['\x0B', '\x0C', '\u{85}', '\u{2028}', '\u{2029}']) {
+    // One search per character: each runs on the standard library's
+    // memchr, where one search for any of them would go character by
+    // character.
+    const SEPARATORS: [char; 5] = ['\x0B', '\x0C', '\u{85}', '\u{2028}', '\u{2029}'];
+    if !SEPARATORS.iter().any(|&separator| text.contains(separator)) {
         return text.to_owned();
     }
     text.chars()
@@ -233,46 +245,46 @@ struct Excerpt {
 
 impl Excerpt {
     /// `None` when every line from the first label end to the last is short
-    /// enough to be shown whole, or an end lies outside the file.
-    fn of(source: &Source<String>, ends: &[usize]) -> Option<Excerpt> {
-        let lines: Vec<usize> = ends
-            .iter()
-            .map(|&end| source.get_byte_line(end).map(|(_, index, _)| index))
-            .collect::<Option<_>>()?;
-        let first = *lines.iter().min()?;
-        let last = *lines.iter().max()?;
-        let shown = first..last + 1;
-        let short = |index: usize| {
-            source
-                .line(index)
-                .and_then(|line| source.get_line_text(line))
-                .is_none_or(|text| text.len() <= MAX_SHOWN_LINE)
-        };
-        if shown.clone().all(short) {
+    /// enough to be shown whole, or an end lies outside the file. Works
+    /// from raykit's line index, so that a file whose lines are all short
+    /// is never split twice and a huge one is not handed to ariadne whole.
+    fn of(file: &SourceFile, ends: &[usize]) -> Option<Excerpt> {
+        let full: &str = &file.text;
+        if ends.iter().any(|&end| end > full.len()) {
             return None;
         }
-        let full = source.text();
+        let index = file.lines();
+        let line_of = |offset: usize| file.line_col(offset as u32).line;
+        let lines: Vec<u32> = ends.iter().map(|&end| line_of(end)).collect();
+        let first = *lines.iter().min()?;
+        let last = *lines.iter().max()?;
+        let bounds = |line: u32| {
+            let start = index.line_start(line).unwrap_or(full.len() as u32) as usize;
+            let end = index
+                .line_start(line + 1)
+                .map_or(full.len(), |next| next as usize);
+            (start, end)
+        };
+        let long = |line: u32| {
+            let (start, end) = bounds(line);
+            end - start > MAX_SHOWN_LINE
+        };
+        if !(first..=last).any(long) {
+            return None;
+        }
         let mut excerpt = Excerpt {
-            text: "\n".repeat(first),
+            text: "\n".repeat(first as usize),
             pieces: Vec::new(),
         };
-        for index in shown {
-            let line = source.line(index)?;
-            let line_text = source.get_line_text(line)?;
-            let start = line_text.as_ptr() as usize - full.as_ptr() as usize;
-            let end = start + line_text.len();
-            if line_text.len() <= MAX_SHOWN_LINE {
+        for line in first..=last {
+            let (start, end) = bounds(line);
+            if !long(line) {
                 excerpt.copy(full, start..end);
                 continue;
             }
-            let content_end = start
-                + line_text
-                    .trim_end_matches([
-                        '\r', '\n', '\x0B', '\x0C', '\u{85}', '\u{2028}', '\u{2029}',
-                    ])
-                    .len();
+            let content_end = start + full[start..end].trim_end_matches(['\r', '\n']).len();
             let mut windows: Vec<Range<usize>> = Vec::new();
-            for (&at, _) in ends.iter().zip(&lines).filter(|(_, &on)| on == index) {
+            for (&at, _) in ends.iter().zip(&lines).filter(|(_, &on)| on == line) {
                 let near = at.min(content_end);
                 let from = floor_boundary(full, near.saturating_sub(CLIP_CONTEXT).max(start));
                 let to = if at > content_end {
@@ -287,7 +299,7 @@ impl Excerpt {
                 // A line inside a label spanning several lines.
                 windows.push(start..ceil_boundary(full, (start + CLIP_CONTEXT).min(content_end)));
             }
-            windows.sort_by_key(|w| w.start);
+            windows.sort_by_key(|window| window.start);
             let mut cursor = start;
             for window in merge(windows) {
                 if window.start > cursor {
@@ -303,6 +315,7 @@ impl Excerpt {
                 excerpt.text.push('\n');
             }
         }
+        excerpt.text = ariadne_text(&excerpt.text);
         Some(excerpt)
     }
 
