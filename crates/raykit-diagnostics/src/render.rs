@@ -164,7 +164,7 @@ impl<'db> Renderer<'db> {
             let (Some((line, shown_col)), Some(true_col)) = (shown, whole) else {
                 continue;
             };
-            let name = &file.name;
+            let name = clip_message(&file.name);
             let written = format!(" {name}:{line}:{shown_col} ");
             // The first line is the message; headers come after it.
             let from = text.find('\n').unwrap_or(0);
@@ -192,26 +192,39 @@ impl<'db> Renderer<'db> {
     }
 }
 
-/// The text as ariadne is to see it. ariadne also ends lines at vertical
-/// tab, form feed, NEL and the Unicode line and paragraph separators, which
-/// to raykit (and rayshade) are blanks: each becomes a blank of the same
-/// length in bytes and characters, so lines and columns agree with raykit's.
+/// The text as ariadne is to see it, each character replaced keeping its
+/// length in bytes and characters, so that offsets, lines and columns stay
+/// those of raykit:
+/// - vertical tab and form feed, blanks to raykit (and rayshade), where
+///   ariadne would end a line;
+/// - control characters, which a terminal would obey (a scene's bytes must
+///   not move the cursor or retitle the window), and the line separators
+///   and bidirectional overrides, which would end lines or reorder them.
 fn ariadne_text(text: &str) -> String {
-    // One search per character: each runs on the standard library's
-    // memchr, where one search for any of them would go character by
-    // character.
-    const SEPARATORS: [char; 5] = ['\x0B', '\x0C', '\u{85}', '\u{2028}', '\u{2029}'];
-    if !SEPARATORS.iter().any(|&separator| text.contains(separator)) {
+    // Every character to replace starts with one of these bytes; other
+    // characters starting with 0xC2 or 0xE2 only cost the slow path.
+    let suspect =
+        |byte: &u8| matches!(byte, 0..=0x08 | 0x0B..=0x0C | 0x0E..=0x1F | 0x7F | 0xC2 | 0xE2);
+    if !text.as_bytes().iter().any(suspect) {
         return text.to_owned();
     }
     text.chars()
         .map(|c| match c {
+            '\t' | '\n' | '\r' => c,
             '\x0B' | '\x0C' => ' ',
-            '\u{85}' => '\u{a0}',
-            '\u{2028}' | '\u{2029}' => '\u{2002}',
+            c if c.is_control() && c.len_utf8() == 1 => '?',
+            c if c.is_control() => '¿',
+            c if is_invisible_layout(c) => '\u{FFFD}',
             other => other,
         })
         .collect()
+}
+
+/// The line and paragraph separators and the bidirectional embeddings,
+/// overrides and isolates: characters that change how the text around
+/// them is laid out. Each is three bytes in UTF-8, as U+FFFD is.
+fn is_invisible_layout(c: char) -> bool {
+    matches!(c, '\u{2028}'..='\u{202E}' | '\u{2066}'..='\u{2069}')
 }
 
 /// The 1-based line and column ariadne writes in a header for `offset`.
@@ -222,15 +235,25 @@ fn header_position(source: &Source<String>, offset: usize) -> Option<(usize, usi
     Some((index + 1, prefix.chars().count() + 1))
 }
 
+/// A message, label, note or file name as printed: clipped to
+/// [`MAX_MESSAGE`] bytes, with control and layout characters escaped.
 fn clip_message(message: &str) -> String {
-    if message.len() <= MAX_MESSAGE {
-        return message.to_owned();
-    }
-    let mut end = MAX_MESSAGE;
+    let mut end = message.len().min(MAX_MESSAGE);
     while !message.is_char_boundary(end) {
         end -= 1;
     }
-    format!("{}{ELISION}", &message[..end])
+    let mut shown = String::with_capacity(end + ELISION.len());
+    for c in message[..end].chars() {
+        if c.is_control() && c != '\n' || is_invisible_layout(c) {
+            shown.extend(c.escape_unicode());
+        } else {
+            shown.push(c);
+        }
+    }
+    if end < message.len() {
+        shown.push_str(ELISION);
+    }
+    shown
 }
 
 /// The part of a file that one diagnostic shows, with long lines clipped:
@@ -375,7 +398,7 @@ impl Cache<SourceKey> for Renderer<'_> {
 
     fn display<'a>(&self, key: &'a SourceKey) -> Option<impl fmt::Display + 'a> {
         let (SourceKey::Whole(file) | SourceKey::Excerpt(file)) = *key;
-        ((file.0 as usize) < self.db.len()).then(|| self.db.get(file).name.clone())
+        ((file.0 as usize) < self.db.len()).then(|| clip_message(&self.db.get(file).name))
     }
 }
 
@@ -504,5 +527,25 @@ mod tests {
         let text = render(&db, &diagnostic, false);
         assert!(text.len() < 5_000, "{} bytes", text.len());
         assert!(text.contains("m.ray:1:1"), "{text}");
+    }
+
+    #[test]
+    fn control_characters_reach_the_terminal_escaped() {
+        let mut db = SourceDb::new();
+        let file = db.add(SourceFile::from_text(
+            "esc\x1b[2J.ray",
+            None,
+            "eyep 0 0 0 /* \x1b]0;owned\x07 \u{9b}2J \u{202e}txt */ bogus\n",
+        ));
+        let at = db.get(file).text.find("bogus").unwrap() as u32;
+        let diagnostic = Diagnostic::error("syntax", Span::new(file, at, at + 5), "bogus \x1b[31m")
+            .with_note("a note \u{202e} reversed");
+        let text = render(&db, &diagnostic, false);
+        for forbidden in ['\x1b', '\x07', '\u{9b}', '\u{202e}'] {
+            assert!(!text.contains(forbidden), "{forbidden:?} printed: {text}");
+        }
+        let column = db.get(file).text[..at as usize].chars().count() + 1;
+        assert!(text.contains(&format!(":1:{column} ]")), "{text}");
+        assert!(text.contains("bogus \\u{1b}[31m"), "{text}");
     }
 }
