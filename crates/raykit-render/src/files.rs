@@ -114,10 +114,12 @@ impl Colormap {
         Ok(Colormap { entries })
     }
 
-    pub fn lookup(&self, value: f64) -> DVec3 {
-        let last = self.entries.len() - 1;
-        let index = (value.clamp(0.0, 1.0) * last as f64).round() as usize;
-        self.entries[index.min(last)]
+    /// Entry `index` (truncated, as C converts it) of rayshade's table of
+    /// 256 colours, clamped into it; an entry the file leaves out is black,
+    /// as in rayshade's zeroed table.
+    pub fn entry(&self, index: f64) -> DVec3 {
+        let index = (index as i64).clamp(0, 255) as usize;
+        self.entries.get(index).copied().unwrap_or(DVec3::ZERO)
     }
 }
 
@@ -160,11 +162,13 @@ mod tests {
     }
 
     #[test]
-    fn colormaps_map_zero_to_first_and_one_to_last() {
+    fn colormap_entries_are_clamped_and_missing_ones_black() {
         let map = Colormap::parse("0 0 0\n255 255 255\n").unwrap();
-        assert_eq!(map.lookup(0.0), DVec3::ZERO);
-        assert_eq!(map.lookup(1.0), DVec3::ONE);
-        assert_eq!(map.lookup(f64::NAN), DVec3::ZERO);
+        assert_eq!(map.entry(1.9), DVec3::ONE);
+        assert_eq!(map.entry(2.0), DVec3::ZERO);
+        assert_eq!(map.entry(0.0), DVec3::ZERO);
+        assert_eq!(map.entry(-3.0), DVec3::ZERO);
+        assert_eq!(map.entry(f64::NAN), DVec3::ZERO);
         assert!(Colormap::parse("1 2\n").is_err());
         assert!(Colormap::parse("").is_err());
     }

@@ -4,17 +4,18 @@
 //! trees, a BVH), then traces every pixel's samples on all cores: jittered
 //! `sample` x `sample` strata per pixel, each from its own point of the
 //! lens, weighted by the scene's `filter`. Nothing is allocated per ray.
-//! A render can be cancelled through its [`CancelToken`]; what cannot be
-//! drawn yet is reported as a warning [`Diagnostic`], never silently left
-//! out, and bad input (sizes, files) is an error value, not a panic.
+//! A render can be cancelled through its [`CancelToken`]; bad input
+//! (sizes, files) is an error value, not a panic.
 //!
 //! Camera conventions (eye position, vfov derivation) come from the
 //! scene's own [`raykit_scene::Convention`], chosen when it was built.
 
+pub mod atmosphere;
 pub mod bvh;
 pub mod camera;
 pub mod compare;
 pub mod files;
+pub mod noise;
 pub mod ray;
 pub mod sampling;
 pub mod shade;
@@ -371,25 +372,9 @@ pub fn render(
             ),
         )]));
     }
-    let (world, mut diagnostics) = World::build(scene, &options.resources);
+    let (world, diagnostics) = World::build(scene, &options.resources);
     if diagnostics.iter().any(Diagnostic::is_error) {
         return Err(RenderError::Invalid(diagnostics));
-    }
-    for effect in &scene.atmosphere.effects {
-        if !matches!(effect.kind, raykit_scene::EffectKind::Fog { .. }) {
-            let name = match effect.kind {
-                raykit_scene::EffectKind::Mist { .. } => "mist",
-                _ => "fogdeck",
-            };
-            diagnostics.push(
-                Diagnostic::warning(
-                    "not-drawn",
-                    effect.span,
-                    format!("raykit's renderer does not draw `{name}` yet"),
-                )
-                .with_note("the scene is drawn without it"),
-            );
-        }
     }
     let separation = options.eye_separation.or(scene.camera.eye_separation.value);
     let eye_separation = |eye| match separation {
@@ -492,7 +477,6 @@ impl Job<'_> {
                 .value
                 .clamp(0, MAX_DEPTH_LIMIT as i32) as u32
         };
-        let tracer = Tracer::new(scene, self.world, max_depth, self.options.preview);
         let samples = if self.options.preview {
             1
         } else {
@@ -501,6 +485,7 @@ impl Job<'_> {
                 .unwrap_or(scene.render.samples.value.max(1) as u32)
                 .clamp(1, MAX_SAMPLES)
         };
+        let tracer = Tracer::new(scene, self.world, max_depth, samples, self.options.preview);
         let jitter = scene.render.jitter.value && !self.options.preview;
         let filter = scene.render.filter.value;
         let gauss = filter.kind == FilterKind::Gauss;
@@ -581,7 +566,7 @@ impl Job<'_> {
                         } else {
                             1.0
                         };
-                        let color = tracer.trace(&ray, 0, 1.0, index, &mut rng);
+                        let color = tracer.trace(&ray, 0, 1.0, 0, index, &mut rng);
                         low = low.min(color);
                         high = high.max(color);
                         sum += color * weight;

@@ -6,11 +6,12 @@
 //! `maxdepth`.
 
 use glam::DVec3;
-use raykit_scene::{EffectKind, LightKind, Scene};
+use raykit_scene::{LightKind, Scene};
 
+use crate::atmosphere::{Atmosphere, FAR_AWAY};
 use crate::ray::{Ray, EPSILON};
 use crate::sampling::Rng;
-use crate::textures::ShadingPoint;
+use crate::textures::{HitContext, ShadingPoint};
 use crate::world::World;
 
 #[derive(Clone, Copy, Debug)]
@@ -195,24 +196,22 @@ pub struct Tracer<'w> {
     pub shadows: bool,
     pub soft_shadows: bool,
     pub atmosphere_index: f64,
-    /// Fog colour and per-channel half distance.
-    pub fog: Option<(DVec3, DVec3)>,
+    pub atmosphere: Atmosphere,
+    /// The strata along a side of a pixel, which gloss spreads over.
+    pub samples_per_side: u32,
 }
 
 /// How many surfaces a shadow ray looks through before calling it dark.
 const MAX_SHADOW_SURFACES: usize = 32;
 
 impl<'w> Tracer<'w> {
-    pub fn new(scene: &Scene, world: &'w World, max_depth: u32, preview: bool) -> Tracer<'w> {
-        let fog = scene
-            .atmosphere
-            .effects
-            .iter()
-            .rev()
-            .find_map(|e| match e.kind {
-                EffectKind::Fog { color, thinness } => Some((color, thinness)),
-                _ => None,
-            });
+    pub fn new(
+        scene: &Scene,
+        world: &'w World,
+        max_depth: u32,
+        samples_per_side: u32,
+        preview: bool,
+    ) -> Tracer<'w> {
         let cutoff = scene.render.cutoff.value.max_element();
         Tracer {
             world,
@@ -225,16 +224,31 @@ impl<'w> Tracer<'w> {
             shadows: true,
             soft_shadows: !preview,
             atmosphere_index: scene.atmosphere.index.value,
-            fog,
+            atmosphere: Atmosphere::from_scene(scene),
+            samples_per_side,
         }
     }
 
     /// The colour seen along `ray` (unit direction); `weight` is how much
-    /// it counts in the pixel, for `cutoff`; `sample` is the index of the
-    /// pixel sample, which strata of area lights follow.
-    pub fn trace(&self, ray: &Ray, depth: u32, weight: f64, sample: u32, rng: &mut Rng) -> DVec3 {
+    /// it counts in the pixel, for `cutoff`; `inside` is how many
+    /// transparent objects the ray is in (the atmosphere acts only on rays
+    /// in none); `sample` is the index of the pixel sample, which strata of
+    /// area lights and gloss follow.
+    pub fn trace(
+        &self,
+        ray: &Ray,
+        depth: u32,
+        weight: f64,
+        inside: u32,
+        sample: u32,
+        rng: &mut Rng,
+    ) -> DVec3 {
         let Some(hit) = self.world.hit(ray, EPSILON, f64::INFINITY) else {
-            return self.background;
+            return if inside == 0 {
+                self.atmosphere.apply(ray, FAR_AWAY, self.background)
+            } else {
+                self.background
+            };
         };
         let point = ray.at(hit.t);
         let material = &self.world.materials[hit.material as usize];
@@ -242,8 +256,15 @@ impl<'w> Tracer<'w> {
             surface: material.surface,
             normal: hit.normal,
         };
+        let mut context = HitContext {
+            ray,
+            uv: hit.uv,
+            sample,
+            samples_per_side: self.samples_per_side,
+            rng: &mut *rng,
+        };
         for texture in material.textures.iter() {
-            texture.apply(point, hit.uv, &mut shading);
+            texture.apply(point, &mut context, &mut shading);
         }
         let surface = shading.surface;
         let entering = ray.direction.dot(hit.normal) < 0.0;
@@ -293,7 +314,7 @@ impl<'w> Tracer<'w> {
                 let reflected = ray.spawn(point, mirror);
                 color += surface.specular
                     * surface.reflect
-                    * self.trace(&reflected, depth + 1, reflect_weight, sample, rng);
+                    * self.trace(&reflected, depth + 1, reflect_weight, inside, sample, rng);
             }
             let transmit_weight = weight * surface.transp * surface.body.max_element();
             if surface.transp > 0.0 && transmit_weight > self.cutoff {
@@ -307,11 +328,23 @@ impl<'w> Tracer<'w> {
                 } else {
                     index / self.atmosphere_index
                 };
-                let direction = refract(ray.direction, normal, ratio).unwrap_or(mirror);
+                let (direction, inside) = match refract(ray.direction, normal, ratio) {
+                    Some(direction) if entering => (direction, inside + 1),
+                    Some(direction) => (direction, inside.saturating_sub(1)),
+                    // Total internal reflection: the ray stays where it is.
+                    None => (mirror, inside),
+                };
                 let transmitted = ray.spawn(point, direction);
                 color += surface.body
                     * surface.transp
-                    * self.trace(&transmitted, depth + 1, transmit_weight, sample, rng);
+                    * self.trace(
+                        &transmitted,
+                        depth + 1,
+                        transmit_weight,
+                        inside,
+                        sample,
+                        rng,
+                    );
             }
         }
         if !entering && surface.transp > 0.0 && surface.extinct > 0.0 && surface.extinct < 1.0 {
@@ -320,16 +353,10 @@ impl<'w> Tracer<'w> {
             // (0, the unset value, means no extinction.)
             color *= surface.extinct.powf(hit.t);
         }
-        match self.fog {
-            Some((fog, half)) => {
-                let keep = DVec3::new(
-                    0.5f64.powf(hit.t / half.x),
-                    0.5f64.powf(hit.t / half.y),
-                    0.5f64.powf(hit.t / half.z),
-                );
-                color * keep + fog * (DVec3::ONE - keep)
-            }
-            None => color,
+        if inside == 0 {
+            self.atmosphere.apply(ray, hit.t, color)
+        } else {
+            color
         }
     }
 

@@ -28,7 +28,7 @@ fn assert_hit(shape: &Shape, ray: &Ray, t: f64, normal: [f64; 3]) {
     );
 }
 
-fn scene(text: &str) -> Scene {
+pub(crate) fn scene(text: &str) -> Scene {
     let analysis = analyze(
         "test.ray",
         None,
@@ -534,13 +534,16 @@ fn textures_change_colour_at_fixed_points() {
 }
 
 #[test]
-fn unsupported_and_missing_things_are_reported_not_dropped_silently() {
-    let text = "heightfield hf.dat\nsphere 1 0 0 0 texture sky 1 1 1 1 1 1";
+fn missing_files_are_reported_not_dropped_silently() {
+    let text = "heightfield hf.dat\nsphere 1 0 0 0 texture mount nowhere.map 0.1 0.5";
     let (_, diagnostics) = World::build(&scene(text), &Resources::default());
     let messages: Vec<&str> = diagnostics.iter().map(|d| d.message.as_str()).collect();
     let said = |what: &str| messages.iter().any(|m| m.contains(what));
     assert!(said("cannot find the heightfield `hf.dat`"), "{messages:?}");
-    assert!(said("does not draw the `sky` texture"), "{messages:?}");
+    assert!(
+        said("cannot find the colormap `nowhere.map`"),
+        "{messages:?}"
+    );
 }
 
 #[test]

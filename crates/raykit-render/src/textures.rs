@@ -1,19 +1,20 @@
 //! Textures (Guide, chapter 8): each changes the surface at a point, or
 //! bends the normal, in its own space.
 //!
-//! The noise is Perlin's gradient noise with a fixed permutation, so every
-//! texture is a deterministic function of the point; fBm, turbulence and
-//! the patterns built on them follow rayshade's definitions in shape
-//! (octaves, H, lambda) though not bit for bit.
+//! The solid textures follow rayshade 4.0's definitions on rayshade's own
+//! noise ([`crate::noise`]), so they draw the patterns rayshade draws.
 
 use std::sync::Arc;
 
-use glam::{DAffine3, DVec2, DVec3};
+use glam::{DAffine3, DMat3, DVec2, DVec3};
 use raykit_diagnostics::Diagnostic;
 use raykit_scene::textures::{ImageTexture, Mapping};
 use raykit_scene::{Scene, SurfaceAttributes, Texture, TextureKind};
 
 use crate::files::{Colormap, PlainImage};
+use crate::noise;
+use crate::ray::Ray;
+use crate::sampling::Rng;
 use crate::Resources;
 
 #[derive(Clone, Debug)]
@@ -25,7 +26,7 @@ pub enum Pattern {
     Fbm {
         offset: f64,
         scale: f64,
-        h: f64,
+        omega: f64,
         lambda: f64,
         octaves: i32,
         threshold: f64,
@@ -34,7 +35,7 @@ pub enum Pattern {
     FbmBump {
         offset: f64,
         scale: f64,
-        h: f64,
+        omega: f64,
         lambda: f64,
         octaves: i32,
     },
@@ -54,6 +55,63 @@ pub enum Pattern {
         /// The surface the image changes, when `textsurf` names one.
         textsurf: Option<SurfaceAttributes>,
     },
+    /// The normal tilted by up to `spread` (1 - glossiness) across it.
+    Gloss {
+        spread: f64,
+    },
+    Cloud(Box<Cloud>),
+    Sky {
+        scale: f64,
+        omega: f64,
+        lambda: f64,
+        octaves: i32,
+        cthresh: f64,
+        lthresh: f64,
+    },
+    Windy(Wind),
+    Mount {
+        colormap: Arc<Colormap>,
+        turbulence: f64,
+        slope: f64,
+        /// Takes world normals into the textured object's space, where
+        /// rayshade reads the slope.
+        normal_to_object: DMat3,
+    },
+}
+
+/// rayshade's wind-blown ripples: a bump of noise at rising frequencies,
+/// scaled by a wind field of chaos (1 when `chaos_scale` is 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wind {
+    /// How much the ripples bend the normal.
+    pub scale: f64,
+    pub wind_scale: f64,
+    pub chaos_scale: f64,
+    pub bump_scale: f64,
+    pub octaves: i32,
+    /// The frequency and amplitude factors between octaves.
+    pub tscale: f64,
+    pub hscale: f64,
+    pub offset: f64,
+}
+
+/// Gardner's cloud on a unit sphere: fBm fading towards the sphere's limb.
+#[derive(Clone, Debug)]
+pub struct Cloud {
+    scale: f64,
+    omega: f64,
+    lambda: f64,
+    octaves: i32,
+    cthresh: f64,
+    /// lthresh - cthresh.
+    range: f64,
+    transcale: f64,
+    /// rayshade's `1 / (1 - beta)` for beta = 1 + 2H, which maps a sample
+    /// of fBm into [0, 1].
+    maxval: f64,
+    /// Into the space of the primitive the texture is on, where the limb
+    /// is seen: set for each primitive by [`TextureUse::on_primitive`].
+    primitive_from_world: DAffine3,
 }
 
 /// A texture as placed: its pattern and the matrix from the world into
@@ -70,6 +128,18 @@ pub struct ShadingPoint {
     pub normal: DVec3,
 }
 
+/// What a texture may need to know of a hit besides its point.
+pub struct HitContext<'a> {
+    /// The ray that hit, in the world.
+    pub ray: &'a Ray,
+    /// The primitive's own surface coordinates at the hit.
+    pub uv: DVec2,
+    /// The pixel sample's stratum, of `samples_per_side` squared.
+    pub sample: u32,
+    pub samples_per_side: u32,
+    pub rng: &'a mut Rng,
+}
+
 pub fn prepare_texture(
     texture: &Texture,
     scene: &Scene,
@@ -81,45 +151,43 @@ pub fn prepare_texture(
             .surface(id.unwrap_or(raykit_scene::SurfaceId::DEFAULT))
             .attributes
     };
-    let colormap = |name: &Option<Box<str>>| -> Result<Option<Arc<Colormap>>, Box<Diagnostic>> {
-        name.as_ref()
-            .map(|name| resources.colormap(name, texture.span))
-            .transpose()
-    };
+    let colormap = |name: &str| resources.colormap(name, texture.span);
+    let optional_colormap = |name: &Option<Box<str>>| name.as_deref().map(colormap).transpose();
+    let octaves = |octaves: i32| octaves.clamp(0, 32);
     let pattern = match &texture.kind {
         TextureKind::Checker { surface: id } => Pattern::Checker(surface(*id)),
         TextureKind::Bump { scale } => Pattern::Bump(*scale),
-        TextureKind::Marble { colormap: name } => Pattern::Marble(colormap(name)?),
+        TextureKind::Marble { colormap: name } => Pattern::Marble(optional_colormap(name)?),
         TextureKind::Wood => Pattern::Wood,
         TextureKind::Fbm {
             offset,
             scale,
             h,
             lambda,
-            octaves,
+            octaves: count,
             threshold,
             colormap: name,
         } => Pattern::Fbm {
             offset: *offset,
             scale: *scale,
-            h: *h,
+            omega: noise::fbm_omega(*h, *lambda),
             lambda: *lambda,
-            octaves: (*octaves).clamp(0, 32),
+            octaves: octaves(*count),
             threshold: *threshold,
-            colormap: colormap(name)?,
+            colormap: optional_colormap(name)?,
         },
         TextureKind::FbmBump {
             offset,
             scale,
             h,
             lambda,
-            octaves,
+            octaves: count,
         } => Pattern::FbmBump {
             offset: *offset,
             scale: *scale,
-            h: *h,
+            omega: noise::fbm_omega(*h, *lambda),
             lambda: *lambda,
-            octaves: (*octaves).clamp(0, 32),
+            octaves: octaves(*count),
         },
         TextureKind::Blotch { blend, surface: id } => Pattern::Blotch {
             blend: *blend,
@@ -141,23 +209,72 @@ pub fn prepare_texture(
             textsurf: image.textsurf.map(|id| surface(Some(id))),
             texture: image.clone(),
         },
-        other => {
-            let name = match other {
-                TextureKind::Gloss { .. } => "gloss",
-                TextureKind::Cloud { .. } => "cloud",
-                TextureKind::Sky { .. } => "sky",
-                TextureKind::Windy { .. } => "windy",
-                _ => "mount",
-            };
-            return Err(Box::new(
-                Diagnostic::warning(
-                    "not-drawn",
-                    texture.keyword,
-                    format!("raykit's renderer does not draw the `{name}` texture yet"),
-                )
-                .with_note("the object is drawn without it"),
-            ));
-        }
+        TextureKind::Gloss { glossiness } => Pattern::Gloss {
+            spread: 1.0 - glossiness,
+        },
+        TextureKind::Cloud {
+            scale,
+            h,
+            lambda,
+            octaves: count,
+            cthresh,
+            lthresh,
+            transcale,
+        } => Pattern::Cloud(Box::new(Cloud {
+            scale: *scale,
+            omega: noise::fbm_omega(*h, *lambda),
+            lambda: *lambda,
+            octaves: octaves(*count),
+            cthresh: *cthresh,
+            range: lthresh - cthresh,
+            transcale: *transcale,
+            maxval: 1.0 / (1.0 - (1.0 + 2.0 * h)),
+            primitive_from_world: world_from_object.inverse(),
+        })),
+        TextureKind::Sky {
+            scale,
+            h,
+            lambda,
+            octaves: count,
+            cthresh,
+            lthresh,
+        } => Pattern::Sky {
+            scale: *scale,
+            omega: noise::fbm_omega(*h, *lambda),
+            lambda: *lambda,
+            octaves: octaves(*count),
+            cthresh: *cthresh,
+            lthresh: *lthresh,
+        },
+        TextureKind::Windy {
+            scale,
+            wind_scale,
+            chaos_scale,
+            bump_scale,
+            octaves: count,
+            tscale,
+            hscale,
+            offset,
+        } => Pattern::Windy(Wind {
+            scale: *scale,
+            wind_scale: *wind_scale,
+            chaos_scale: *chaos_scale,
+            bump_scale: *bump_scale,
+            octaves: octaves(*count),
+            tscale: *tscale,
+            hscale: *hscale,
+            offset: *offset,
+        }),
+        TextureKind::Mount {
+            colormap: name,
+            turbulence,
+            slope,
+        } => Pattern::Mount {
+            colormap: colormap(name)?,
+            turbulence: *turbulence,
+            slope: *slope,
+            normal_to_object: world_from_object.matrix3.transpose(),
+        },
     };
     let world_from_texture = match &texture.transform {
         Some(transform) => world_from_object * transform.matrix,
@@ -170,8 +287,17 @@ pub fn prepare_texture(
 }
 
 impl TextureUse {
-    /// Changes `point` for a hit at `world` with surface coordinates `uv`.
-    pub fn apply(&self, world: DVec3, uv: DVec2, point: &mut ShadingPoint) {
+    /// This texture as used on a primitive placed by `world_from_primitive`.
+    pub fn on_primitive(&self, world_from_primitive: &DAffine3) -> TextureUse {
+        let mut placed = self.clone();
+        if let Pattern::Cloud(cloud) = &mut placed.pattern {
+            cloud.primitive_from_world = world_from_primitive.inverse();
+        }
+        placed
+    }
+
+    /// Changes `point` for a hit at `world`.
+    pub fn apply(&self, world: DVec3, hit: &mut HitContext<'_>, point: &mut ShadingPoint) {
         let p = self.texture_from_world.transform_point3(world);
         match &self.pattern {
             Pattern::Checker(surface) => {
@@ -180,61 +306,54 @@ impl TextureUse {
                     point.surface = *surface;
                 }
             }
-            Pattern::Bump(scale) => bump(point, *scale * noise_gradient(p)),
+            Pattern::Bump(scale) => bump(point, *scale * noise::vector_noise(p)),
             Pattern::Marble(colormap) => {
                 let value = marble(p);
-                match colormap {
-                    Some(map) => {
-                        let color = map.lookup(value);
-                        point.surface.diffuse *= color;
-                        point.surface.ambient *= color;
-                    }
-                    None => {
-                        point.surface.diffuse *= value;
-                        point.surface.ambient *= value;
-                    }
-                }
+                let color = match colormap {
+                    Some(map) => map.entry(255.0 * value),
+                    None => DVec3::splat(value),
+                };
+                scale_colour(&mut point.surface, color);
             }
-            Pattern::Wood => {
-                let color = wood(p);
-                point.surface.diffuse *= color;
-                point.surface.ambient *= color;
-            }
+            Pattern::Wood => scale_colour(&mut point.surface, wood(p)),
             Pattern::Fbm {
                 offset,
                 scale,
-                h,
+                omega,
                 lambda,
                 octaves,
                 threshold,
                 colormap,
             } => {
-                let mut value = offset + scale * fbm(p, *h, *lambda, *octaves);
-                if value < *threshold {
-                    value = 0.0;
-                }
+                let sample = noise::fbm(p, *omega, *lambda, *octaves);
+                let value = if sample < *threshold {
+                    *offset
+                } else {
+                    offset + scale * (sample - threshold)
+                };
                 let color = match colormap {
-                    Some(map) => map.lookup(value),
+                    Some(map) => map.entry(255.0 * value),
                     None => DVec3::splat(value),
                 };
-                point.surface.diffuse *= color;
-                point.surface.ambient *= color;
+                scale_colour(&mut point.surface, color);
             }
             Pattern::FbmBump {
                 offset,
                 scale,
-                h,
+                omega,
                 lambda,
                 octaves,
             } => {
-                let gradient = fbm_gradient(p, *h, *lambda, *octaves);
-                bump(point, (offset + scale) * gradient);
+                let displacement = noise::vector_fbm(p, *omega, *lambda, *octaves);
+                bump(point, DVec3::splat(*offset) + displacement * *scale);
             }
             Pattern::Blotch { blend, surface } => {
-                let value = noise(p) * 0.5 + 0.5;
+                let value = noise::noise(p);
                 if value > *blend {
-                    let t = ((value - blend) / (1.0 - blend).max(1e-9)).clamp(0.0, 1.0);
-                    blend_surface(&mut point.surface, surface, t);
+                    let t = (value - blend) / (1.0 - blend);
+                    if t.is_finite() {
+                        blend_surface(&mut point.surface, surface, t);
+                    }
                 }
             }
             Pattern::Stripe {
@@ -243,7 +362,7 @@ impl TextureUse {
                 bump: amount,
                 mapping,
             } => {
-                let (u, _) = map_uv(mapping, p, uv);
+                let (u, _) = map_uv(mapping, p, hit.uv);
                 let u = u.rem_euclid(1.0);
                 if u < *width {
                     point.surface = *surface;
@@ -257,13 +376,176 @@ impl TextureUse {
                 texture,
                 textsurf,
             } => {
-                let (u, v) = map_uv(&texture.mapping, p, uv);
+                let (u, v) = map_uv(&texture.mapping, p, hit.uv);
                 if let Some(surface) = textsurf {
                     point.surface = *surface;
                 }
                 apply_image(image, texture, u, v, point);
             }
+            Pattern::Gloss { spread } => {
+                let offset = square_point(hit.sample, hit.samples_per_side, hit.rng);
+                point.normal = gloss(point.normal, *spread, offset);
+            }
+            Pattern::Cloud(cloud) => cloud.apply(p, hit.ray, &mut point.surface),
+            Pattern::Sky {
+                scale,
+                omega,
+                lambda,
+                octaves,
+                cthresh,
+                lthresh,
+            } => {
+                let value = sky(
+                    noise::fbm(p, *omega, *lambda, *octaves),
+                    *omega,
+                    *cthresh,
+                    *lthresh,
+                    *scale,
+                );
+                point.surface.transp = 1.0 - value;
+                scale_colour(&mut point.surface, DVec3::splat(value));
+            }
+            Pattern::Windy(wind) => bump(point, wind.scale * wind.ripple(p)),
+            Pattern::Mount {
+                colormap,
+                turbulence,
+                slope,
+                normal_to_object,
+            } => {
+                let up = (*normal_to_object * point.normal)
+                    .try_normalize()
+                    .map_or(1.0, |n| n.z);
+                let height = p.z + turbulence * noise::chaos(p, 7) - slope * (1.0 - up);
+                let color = colormap.entry(256.0 * height);
+                point.surface.ambient *= color;
+                point.surface.diffuse *= color;
+                point.surface.specular *= color;
+            }
         }
+    }
+}
+
+fn scale_colour(surface: &mut SurfaceAttributes, color: DVec3) {
+    surface.diffuse *= color;
+    surface.ambient *= color;
+}
+
+impl Cloud {
+    fn apply(&self, p: DVec3, ray: &Ray, surface: &mut SurfaceAttributes) {
+        let origin = self.primitive_from_world.transform_point3(ray.origin);
+        let direction = self
+            .primitive_from_world
+            .transform_vector3(ray.direction)
+            .normalize_or_zero();
+        let distance_squared = origin.length_squared();
+        if distance_squared < 1.0 + 1e-5 {
+            // Seen from inside the sphere the cloud is not there.
+            surface.transp = 1.0;
+            surface.ambient = DVec3::ZERO;
+            surface.diffuse = DVec3::ZERO;
+            return;
+        }
+        let density = ((self.maxval + noise::fbm(p, self.omega, self.lambda, self.octaves)) * 0.5
+            / self.maxval)
+            .clamp(0.0, 1.0);
+        let limb = limb(origin, direction);
+        let transp = (1.0 - (density - self.cthresh - self.range * (1.0 - limb)) / self.transcale)
+            .clamp(0.0, 1.0);
+        let transp = if transp.is_nan() { 1.0 } else { transp };
+        surface.transp = transp;
+        surface.diffuse *= (1.0 - transp) * (1.0 - self.scale + self.scale * density);
+        surface.ambient *= 1.0 - transp;
+    }
+}
+
+/// Where a ray from `origin` (outside the unit sphere at the centre) in
+/// unit `direction` looks: 1 at the sphere's centre, 0 on its limb, below 0
+/// beside it.
+pub fn limb(origin: DVec3, direction: DVec3) -> f64 {
+    let distance = origin.length();
+    let edge = (origin.length_squared() - 1.0).sqrt() / distance;
+    let towards = -origin.dot(direction) / distance;
+    (towards - edge) / (1.0 - edge)
+}
+
+/// The sky texture's opacity for a sample of fBm: the sample mapped into
+/// [0, 1], then from `lthresh` (clear) to `cthresh` (opaque), to the power
+/// `scale` when that is not 0.
+pub fn sky(sample: f64, omega: f64, cthresh: f64, lthresh: f64, scale: f64) -> f64 {
+    let maxval = 1.0 / (1.0 - omega);
+    let value = (maxval + sample) * 0.5 / maxval;
+    let value = ((value - lthresh) / (cthresh - lthresh)).clamp(0.0, 1.0);
+    let value = if value.is_nan() { 0.0 } else { value };
+    if scale != 0.0 {
+        value.powf(scale)
+    } else {
+        value
+    }
+}
+
+/// A point of the square [-1, 1]^2 in the `sample`-th of its
+/// `side` x `side` cells, jittered: the offsets gloss spreads normals over
+/// (rayshade's `UnitCirclePoint`).
+pub fn square_point(sample: u32, side: u32, rng: &mut Rng) -> DVec2 {
+    let side = side.max(1);
+    let cell = 2.0 / f64::from(side);
+    let (column, row) = (sample % side, (sample / side) % side);
+    DVec2::new(
+        rng.uniform() * cell - 1.0 + f64::from(column) * cell,
+        rng.uniform() * cell - 1.0 + f64::from(row) * cell,
+    )
+}
+
+/// The normal tilted across itself by `spread` times `offset`.
+pub fn gloss(normal: DVec3, spread: f64, offset: DVec2) -> DVec3 {
+    let (u, v) = normal.any_orthonormal_pair();
+    (normal + spread * (offset.x * u + offset.y * v))
+        .try_normalize()
+        .unwrap_or(normal)
+}
+
+/// rayshade's marble: veins along z disturbed by chaos, in [0, 1].
+pub fn marble(p: DVec3) -> f64 {
+    let value = (8.0 * noise::chaos(p, 6) + 7.0 * p.z).sin() + 1.0;
+    (0.5 * value).powf(0.77)
+}
+
+/// rayshade's wood: brown and green layers across x and y, grained
+/// along z, as red, green and blue factors.
+pub fn wood(p: DVec3) -> DVec3 {
+    let chaos = noise::chaos(p, 7);
+    let layer = (8.0 * chaos + 7.0 * p.x + 3.0 * p.y).sin().sin().abs();
+    let perturb = (40.0 * chaos + 50.0 * p.z).sin().abs();
+    let brown_perturb = 0.6 * perturb + 0.3;
+    let green_perturb = 0.2 * perturb + 0.8;
+    let grain_perturb = 0.15 * perturb + 0.85;
+    let grain = 0.5 * layer.powf(0.3);
+    let brown = (0.5 * (layer + 1.0)).powf(0.6) * brown_perturb;
+    let green = (0.5 * (layer + 1.0)).powf(0.6) * green_perturb;
+    DVec3::new(
+        (0.5 * brown + 0.35 * green) * 2.0 * grain,
+        grain * brown.max(green) * grain_perturb,
+        (0.25 * brown + 0.35 * green) * 2.0 * grain,
+    )
+}
+
+impl Wind {
+    /// rayshade's `Windy`: the ripples' offset to the normal at `p`.
+    pub fn ripple(&self, p: DVec3) -> DVec3 {
+        let wind = if self.chaos_scale != 0.0 {
+            self.chaos_scale * noise::chaos(p * self.wind_scale, 7)
+        } else {
+            1.0
+        };
+        let mut sum = self.bump_scale * noise::vector_noise(p);
+        let mut frequency = 1.0;
+        let mut amplitude = wind;
+        for _ in 0..self.octaves {
+            frequency *= self.tscale;
+            sum += amplitude * noise::vector_noise(p * frequency);
+            amplitude *= self.hscale;
+        }
+        sum * (wind + self.offset)
     }
 }
 
@@ -346,185 +628,222 @@ fn apply_image(
     }
 }
 
-// ---- noise ----
-
-/// Ken Perlin's reference permutation.
-const PERMUTATION: [u8; 256] = [
-    151, 160, 137, 91, 90, 15, 131, 13, 201, 95, 96, 53, 194, 233, 7, 225, 140, 36, 103, 30, 69,
-    142, 8, 99, 37, 240, 21, 10, 23, 190, 6, 148, 247, 120, 234, 75, 0, 26, 197, 62, 94, 252, 219,
-    203, 117, 35, 11, 32, 57, 177, 33, 88, 237, 149, 56, 87, 174, 20, 125, 136, 171, 168, 68, 175,
-    74, 165, 71, 134, 139, 48, 27, 166, 77, 146, 158, 231, 83, 111, 229, 122, 60, 211, 133, 230,
-    220, 105, 92, 41, 55, 46, 245, 40, 244, 102, 143, 54, 65, 25, 63, 161, 1, 216, 80, 73, 209, 76,
-    132, 187, 208, 89, 18, 169, 200, 196, 135, 130, 116, 188, 159, 86, 164, 100, 109, 198, 173,
-    186, 3, 64, 52, 217, 226, 250, 124, 123, 5, 202, 38, 147, 118, 126, 255, 82, 85, 212, 207, 206,
-    59, 227, 47, 16, 58, 17, 182, 189, 28, 42, 223, 183, 170, 213, 119, 248, 152, 2, 44, 154, 163,
-    70, 221, 153, 101, 155, 167, 43, 172, 9, 129, 22, 39, 253, 19, 98, 108, 110, 79, 113, 224, 232,
-    178, 185, 112, 104, 218, 246, 97, 228, 251, 34, 242, 193, 238, 210, 144, 12, 191, 179, 162,
-    241, 81, 51, 145, 235, 249, 14, 239, 107, 49, 192, 214, 31, 181, 199, 106, 157, 184, 84, 204,
-    176, 115, 121, 50, 45, 127, 4, 150, 254, 138, 236, 205, 93, 222, 114, 67, 29, 24, 72, 243, 141,
-    128, 195, 78, 66, 215, 61, 156, 180,
-];
-
-fn hash(i: i64) -> usize {
-    PERMUTATION[(i & 255) as usize] as usize
-}
-
-fn gradient(h: usize, x: f64, y: f64, z: f64) -> f64 {
-    let h = h & 15;
-    let u = if h < 8 { x } else { y };
-    let v = if h < 4 {
-        y
-    } else if h == 12 || h == 14 {
-        x
-    } else {
-        z
-    };
-    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
-}
-
-/// Perlin's improved noise, in about [-1, 1]; 0 at integer points.
-pub fn noise(p: DVec3) -> f64 {
-    if !p.is_finite() {
-        return 0.0;
-    }
-    // Far from the origin f64 keeps too few fractional bits; wrap into the
-    // permutation's period first.
-    let p = DVec3::new(
-        p.x.rem_euclid(256.0),
-        p.y.rem_euclid(256.0),
-        p.z.rem_euclid(256.0),
-    );
-    let cell = p.floor();
-    let (xi, yi, zi) = (cell.x as i64, cell.y as i64, cell.z as i64);
-    let f = p - cell;
-    let fade = |t: f64| t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
-    let (u, v, w) = (fade(f.x), fade(f.y), fade(f.z));
-    let a = hash(xi) + yi as usize;
-    let aa = hash(a as i64) + zi as usize;
-    let ab = hash(a as i64 + 1) + zi as usize;
-    let b = hash(xi + 1) + yi as usize;
-    let ba = hash(b as i64) + zi as usize;
-    let bb = hash(b as i64 + 1) + zi as usize;
-    let lerp = |t: f64, a: f64, b: f64| a + t * (b - a);
-    let (x, y, z) = (f.x, f.y, f.z);
-    lerp(
-        w,
-        lerp(
-            v,
-            lerp(
-                u,
-                gradient(hash(aa as i64), x, y, z),
-                gradient(hash(ba as i64), x - 1.0, y, z),
-            ),
-            lerp(
-                u,
-                gradient(hash(ab as i64), x, y - 1.0, z),
-                gradient(hash(bb as i64), x - 1.0, y - 1.0, z),
-            ),
-        ),
-        lerp(
-            v,
-            lerp(
-                u,
-                gradient(hash(aa as i64 + 1), x, y, z - 1.0),
-                gradient(hash(ba as i64 + 1), x - 1.0, y, z - 1.0),
-            ),
-            lerp(
-                u,
-                gradient(hash(ab as i64 + 1), x, y - 1.0, z - 1.0),
-                gradient(hash(bb as i64 + 1), x - 1.0, y - 1.0, z - 1.0),
-            ),
-        ),
-    )
-}
-
-/// A vector of three decorrelated noises: rayshade's DNoise, which bumps
-/// normals.
-pub fn noise_gradient(p: DVec3) -> DVec3 {
-    DVec3::new(
-        noise(p),
-        noise(p + DVec3::new(31.416, 47.853, 12.793)),
-        noise(p + DVec3::new(-17.231, 5.117, 63.437)),
-    )
-}
-
-/// Fractional Brownian motion: octaves of noise, each `lambda` times the
-/// frequency and `lambda^-h` times the amplitude of the one before.
-pub fn fbm(p: DVec3, h: f64, lambda: f64, octaves: i32) -> f64 {
-    let mut value = 0.0;
-    let mut frequency = 1.0;
-    let amplitude_step = lambda.powf(-h);
-    let mut amplitude = 1.0;
-    for _ in 0..octaves {
-        value += amplitude * noise(p * frequency);
-        frequency *= lambda;
-        amplitude *= amplitude_step;
-    }
-    value
-}
-
-fn fbm_gradient(p: DVec3, h: f64, lambda: f64, octaves: i32) -> DVec3 {
-    let mut value = DVec3::ZERO;
-    let mut frequency = 1.0;
-    let amplitude_step = lambda.powf(-h);
-    let mut amplitude = 1.0;
-    for _ in 0..octaves {
-        value += amplitude * noise_gradient(p * frequency);
-        frequency *= lambda;
-        amplitude *= amplitude_step;
-    }
-    value
-}
-
-/// Sum of |noise| over octaves: Perlin's turbulence.
-pub fn turbulence(p: DVec3, octaves: i32) -> f64 {
-    let mut value = 0.0;
-    let mut scale = 1.0;
-    for _ in 0..octaves {
-        value += noise(p * scale).abs() / scale;
-        scale *= 2.0;
-    }
-    value
-}
-
-/// Veins along x disturbed by turbulence, in [0, 1].
-pub fn marble(p: DVec3) -> f64 {
-    let value = (p.x + 4.0 * turbulence(p, 6)).sin();
-    (value * 0.5 + 0.5).clamp(0.0, 1.0)
-}
-
-/// Rings about the z axis disturbed by noise, as light and dark wood.
-pub fn wood(p: DVec3) -> DVec3 {
-    let radius = (p.x * p.x + p.y * p.y).sqrt() + 0.3 * noise(p * 2.0);
-    let ring = (radius * 8.0).fract();
-    let light = DVec3::new(0.9, 0.62, 0.35);
-    let dark = DVec3::new(0.5, 0.3, 0.12);
-    light.lerp(dark, (ring * std::f64::consts::PI).sin().powi(4))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn noise_is_zero_at_lattice_points_and_bounded() {
-        assert_eq!(noise(DVec3::new(1.0, 2.0, 3.0)), 0.0);
-        for i in 0..200 {
-            let p = DVec3::new(i as f64 * 0.37, i as f64 * 0.11 - 3.0, i as f64 * 0.73);
-            assert!(noise(p).abs() <= 1.1, "{}", noise(p));
-        }
-        assert_eq!(noise(DVec3::splat(f64::NAN)), 0.0);
+    const POINT: DVec3 = DVec3::new(0.25, 0.5, 0.75);
+
+    /// The default surface with diffuse 0.8 and specular 1.
+    fn surface() -> SurfaceAttributes {
+        let mut surface = crate::tests::scene("")
+            .surface(raykit_scene::SurfaceId::DEFAULT)
+            .attributes;
+        surface.diffuse = DVec3::splat(0.8);
+        surface.specular = DVec3::ONE;
+        surface
+    }
+
+    /// `pattern` (in world space) applied at `world` on a surface facing
+    /// up, for the ray from `origin`, as pixel sample `sample` of 4 x 4.
+    fn apply_at(pattern: Pattern, world: DVec3, origin: DVec3, sample: u32) -> ShadingPoint {
+        let texture = TextureUse {
+            pattern,
+            texture_from_world: DAffine3::IDENTITY,
+        };
+        let ray = Ray::new(origin, (world - origin).normalize());
+        let mut rng = Rng::for_pixel(1, 2, 3);
+        let mut hit = HitContext {
+            ray: &ray,
+            uv: DVec2::ZERO,
+            sample,
+            samples_per_side: 4,
+            rng: &mut rng,
+        };
+        let mut point = ShadingPoint {
+            surface: surface(),
+            normal: DVec3::Z,
+        };
+        texture.apply(world, &mut hit, &mut point);
+        point
     }
 
     #[test]
-    fn textures_are_deterministic_at_fixed_points() {
-        let p = DVec3::new(0.25, 0.5, 0.75);
-        assert_eq!(noise(p), noise(p));
-        assert!((marble(p) - marble(p)).abs() == 0.0);
-        assert!((0.0..=1.0).contains(&marble(p)));
-        let w = wood(p);
-        assert!(w.x > w.z, "wood is brown: {w}");
-        assert_eq!(fbm(p, 0.5, 2.0, 0), 0.0);
-        assert_eq!(fbm(p, 0.5, 2.0, 1), noise(p));
+    fn solid_textures_have_rayshades_values_at_a_fixed_point() {
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(noise::noise(POINT), 0.16748028993606567));
+        assert!(close(marble(POINT), 0.4230181424764018));
+        let w = wood(POINT);
+        assert!(close(w.x, 0.36547589440061345) && close(w.z, 0.29389427021176606));
+        let omega = noise::fbm_omega(0.5, 2.0);
+        assert!(close(noise::fbm(POINT, omega, 2.0, 6), 0.0850260853767395));
+        let wind = Wind {
+            scale: 1.0,
+            wind_scale: 1.0,
+            chaos_scale: 1.0,
+            bump_scale: 1.0,
+            octaves: 3,
+            tscale: 2.0,
+            hscale: 0.5,
+            offset: 0.0,
+        };
+        assert!(close(wind.ripple(POINT).y, 0.014886085003159818));
+        for i in 0..200 {
+            let p = DVec3::new(i as f64 * 0.37, i as f64 * -0.11, i as f64 * 0.73);
+            assert!((0.0..=1.0).contains(&marble(p)));
+        }
+    }
+
+    #[test]
+    fn fbm_below_its_threshold_is_the_offset() {
+        let fbm = |threshold: f64| Pattern::Fbm {
+            offset: 0.25,
+            scale: 1.0,
+            omega: 0.5,
+            lambda: 2.0,
+            octaves: 6,
+            threshold,
+            colormap: None,
+        };
+        let below = apply_at(fbm(10.0), POINT, DVec3::Z * 9.0, 0);
+        assert!((below.surface.diffuse.x - 0.8 * 0.25).abs() < 1e-12);
+        let above = apply_at(fbm(-10.0), POINT, DVec3::Z * 9.0, 0);
+        let sample = noise::fbm(POINT, 0.5, 2.0, 6);
+        assert!((above.surface.diffuse.x - 0.8 * (0.25 + sample + 10.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gloss_tilts_only_the_normal_within_its_cone() {
+        let gloss = |glossiness: f64, sample: u32| {
+            let point = apply_at(
+                Pattern::Gloss {
+                    spread: 1.0 - glossiness,
+                },
+                DVec3::ZERO,
+                DVec3::new(1.0, 0.0, 5.0),
+                sample,
+            );
+            assert_eq!(point.surface, surface(), "gloss changes no colour");
+            point.normal
+        };
+        assert_eq!(gloss(1.0, 5), DVec3::Z, "a glossiness of 1 is a mirror");
+        // A spread of s tilts by at most s * sqrt(2) across the unit normal.
+        let limit = (0.5 * 2f64.sqrt()).atan();
+        let normals: Vec<DVec3> = (0..16).map(|sample| gloss(0.5, sample)).collect();
+        for normal in &normals {
+            assert!((normal.length() - 1.0).abs() < 1e-12);
+            assert!(normal.angle_between(DVec3::Z) <= limit + 1e-12);
+        }
+        // The samples' strata spread the normals over the whole cone.
+        let spread = |f: fn(&DVec3) -> f64| {
+            let values: Vec<f64> = normals.iter().map(f).collect();
+            values.iter().cloned().fold(f64::MIN, f64::max)
+                - values.iter().cloned().fold(f64::MAX, f64::min)
+        };
+        assert!(spread(|n| n.x) > 0.5 && spread(|n| n.y) > 0.5);
+        assert_eq!(gloss(0.5, 3), gloss(0.5, 3), "deterministic");
+    }
+
+    #[test]
+    fn square_points_fall_in_their_samples_cells() {
+        let mut rng = Rng::for_pixel(0, 0, 0);
+        for sample in 0..16 {
+            let p = square_point(sample, 4, &mut rng);
+            let cell = ((p + DVec2::ONE) / 0.5).floor();
+            assert_eq!(cell, DVec2::new((sample % 4) as f64, (sample / 4) as f64));
+        }
+    }
+
+    #[test]
+    fn sky_is_clear_below_lthresh_and_opaque_above_cthresh() {
+        // A sample of 0 maps to one half.
+        assert_eq!(sky(0.0, 0.5, 0.4, 0.2, 0.0), 1.0);
+        assert_eq!(sky(0.0, 0.5, 0.9, 0.7, 0.0), 0.0);
+        assert!((sky(0.0, 0.5, 0.6, 0.4, 0.0) - 0.5).abs() < 1e-12);
+        assert!((sky(0.0, 0.5, 0.6, 0.4, 2.0) - 0.25).abs() < 1e-12);
+        let clear = apply_at(
+            Pattern::Sky {
+                scale: 0.0,
+                omega: 0.5,
+                lambda: 2.0,
+                octaves: 6,
+                cthresh: 0.9,
+                lthresh: 0.8,
+            },
+            POINT,
+            DVec3::Z * 9.0,
+            0,
+        );
+        assert_eq!(clear.surface.transp, 1.0);
+        assert_eq!(clear.surface.diffuse, DVec3::ZERO);
+    }
+
+    #[test]
+    fn clouds_thin_towards_the_limb_and_vanish_from_inside() {
+        let origin = DVec3::new(0.0, -4.0, 0.0);
+        assert!((limb(origin, DVec3::Y) - 1.0).abs() < 1e-12);
+        let edge = (origin.length_squared() - 1.0).sqrt() / origin.length();
+        let grazing = DVec3::new((1.0 - edge * edge).sqrt(), edge, 0.0);
+        assert!(limb(origin, grazing).abs() < 1e-12);
+        let cloud = Pattern::Cloud(Box::new(Cloud {
+            scale: 0.5,
+            omega: 0.5,
+            lambda: 2.0,
+            octaves: 4,
+            cthresh: 0.3,
+            range: 0.4,
+            transcale: 0.5,
+            maxval: -1.0,
+            primitive_from_world: DAffine3::IDENTITY,
+        }));
+        let centre = apply_at(cloud.clone(), -DVec3::Y, origin, 0).surface.transp;
+        let rim = apply_at(cloud.clone(), DVec3::new(0.99, -0.1, 0.0), origin, 0)
+            .surface
+            .transp;
+        assert!(centre < rim, "{centre} {rim}");
+        let inside = apply_at(cloud, DVec3::Y, DVec3::ZERO, 0).surface;
+        assert_eq!((inside.transp, inside.diffuse), (1.0, DVec3::ZERO));
+    }
+
+    #[test]
+    fn windy_without_chaos_or_octaves_is_a_scaled_bump() {
+        let calm = Wind {
+            scale: 1.0,
+            wind_scale: 1.0,
+            chaos_scale: 0.0,
+            bump_scale: 0.5,
+            octaves: 0,
+            tscale: 2.0,
+            hscale: 0.5,
+            offset: 1.0,
+        };
+        assert_eq!(calm.ripple(POINT), 0.5 * noise::vector_noise(POINT) * 2.0);
+        let still = Wind {
+            scale: 0.0,
+            chaos_scale: 1.0,
+            octaves: 3,
+            ..calm
+        };
+        let point = apply_at(Pattern::Windy(still), POINT, DVec3::Z * 9.0, 0);
+        assert_eq!(point.normal, DVec3::Z, "a scale of 0 bends nothing");
+    }
+
+    #[test]
+    fn mount_colours_by_height_and_slope() {
+        let ramp: String = (0..256).map(|i| format!("{i} {i} {i}\n")).collect();
+        let colormap = Arc::new(Colormap::parse(&ramp).unwrap());
+        let mount = |slope: f64| Pattern::Mount {
+            colormap: colormap.clone(),
+            turbulence: 0.0,
+            slope,
+            normal_to_object: DMat3::IDENTITY,
+        };
+        let at = DVec3::new(0.3, 0.2, 0.5);
+        let flat = apply_at(mount(0.0), at, DVec3::Z * 9.0, 0).surface;
+        assert!((flat.diffuse.x - 0.8 * 128.0 / 255.0).abs() < 1e-12);
+        assert!((flat.specular.x - 128.0 / 255.0).abs() < 1e-12);
+        // On a flat top the slope term is 0.
+        let sloped = apply_at(mount(0.3), at, DVec3::Z * 9.0, 0).surface;
+        assert_eq!(sloped.diffuse, flat.diffuse);
     }
 }

@@ -461,7 +461,12 @@ impl Lowering<'_> {
         }
         self.materials.push(Material {
             surface: self.scene.surface(context.surface).attributes,
-            textures: context.textures.iter().rev().cloned().collect(),
+            textures: context
+                .textures
+                .iter()
+                .rev()
+                .map(|texture| texture.on_primitive(&matrix))
+                .collect(),
         });
         let motion: Option<Box<[Placement]>> = context.moving.as_ref().map(|moments| {
             moments

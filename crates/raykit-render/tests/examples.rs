@@ -24,20 +24,19 @@ const RENDERS: &str = concat!(
 
 /// The highest score (mean error at 16 x 16) each example may have: the
 /// score measured when the test was written plus 0.02, so that a change
-/// that breaks framing, lighting or materials fails. (boxball scores worst
-/// because raykit's marble has broader veins than rayshade's.)
+/// that breaks framing, lighting or materials fails.
 const THRESHOLDS: &[(&str, f64)] = &[
     ("ashtray", 0.055),
     ("balls", 0.03),
-    ("blob", 0.06),
-    ("boxball", 0.19),
+    ("blob", 0.035),
+    ("boxball", 0.045),
     ("coin", 0.025),
     ("csg", 0.03),
     ("glass", 0.045),
     ("mtv", 0.075),
-    ("planet", 0.045),
-    ("pool", 0.05),
-    ("solids", 0.055),
+    ("planet", 0.025),
+    ("pool", 0.035),
+    ("solids", 0.035),
     ("stripe", 0.045),
 ];
 

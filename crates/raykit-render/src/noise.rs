@@ -1,0 +1,294 @@
+//! rayshade's noise (Robert Skinner's Perlin-style lattice noise) and the
+//! sums built on it, value for value as rayshade 4.0 computes them, so
+//! that marble, wood, fBm and the rest draw the same patterns.
+//!
+//! The lattice is hashed through a 4096-entry permutation shuffled by
+//! `drand48` seeded with 1; each lattice point picks a run of a table of
+//! 267 pseudo-random numbers (a CRC-16 of the bytes of a scaled vector),
+//! whose first entry is the value there and the next three the gradient.
+//! Both tables are made once, on first use.
+
+use std::sync::LazyLock;
+
+use glam::DVec3;
+
+/// rayshade adds this to every coordinate so that the lattice index is
+/// positive for any point nearer than it.
+const LATTICE_SHIFT: f64 = 1_000_000.0;
+const HASH_SIZE: usize = 4096;
+const RANDOM_TABLE_SIZE: usize = 267;
+/// Below this an fBm octave adds nothing visible (rayshade's EPSILON).
+const NEGLIGIBLE: f64 = 1e-5;
+
+struct Tables {
+    hash: [u16; HASH_SIZE],
+    random: [f64; RANDOM_TABLE_SIZE],
+}
+
+static TABLES: LazyLock<Tables> = LazyLock::new(Tables::new);
+
+/// The 48-bit linear congruential generator of C's `drand48`.
+pub struct Drand48(u64);
+
+impl Drand48 {
+    /// As `srand48(seed)`.
+    pub fn new(seed: u32) -> Self {
+        Drand48((u64::from(seed) << 16) | 0x330E)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        self.0 = (self.0.wrapping_mul(0x5_DEEC_E66D).wrapping_add(0xB)) & ((1 << 48) - 1);
+        self.0 as f64 / (1u64 << 48) as f64
+    }
+}
+
+/// The table of the CRC-16 (polynomial 0xA001) rayshade hashes bytes with.
+const fn crc_table() -> [u16; 256] {
+    let mut table = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut crc = i as u16;
+        let mut bit = 0;
+        while bit < 8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xA001
+            } else {
+                crc >> 1
+            };
+            bit += 1;
+        }
+        table[i] = crc;
+        i += 1;
+    }
+    table
+}
+
+const CRC_TABLE: [u16; 256] = crc_table();
+
+fn crc16(bytes: impl IntoIterator<Item = u8>) -> u16 {
+    bytes.into_iter().fold(0u16, |crc, byte| {
+        (crc >> 8) ^ CRC_TABLE[usize::from((crc as u8) ^ byte)]
+    })
+}
+
+impl Tables {
+    fn new() -> Tables {
+        let mut hash = [0u16; HASH_SIZE];
+        for (i, entry) in hash.iter_mut().enumerate() {
+            *entry = i as u16;
+        }
+        let mut rng = Drand48::new(1);
+        for i in (1..HASH_SIZE).rev() {
+            let j = (rng.uniform() * HASH_SIZE as f64) as usize;
+            hash.swap(i, j);
+        }
+        let mut random = [0.0; RANDOM_TABLE_SIZE];
+        for (i, entry) in random.iter_mut().enumerate() {
+            // The CRC of the bytes of the vector (i, i, i) * 0.12345, as
+            // a little-endian machine stores three doubles.
+            let component = (i as f64 * 0.12345).to_le_bytes();
+            let crc = crc16(
+                component
+                    .iter()
+                    .chain(&component)
+                    .chain(&component)
+                    .copied(),
+            );
+            *entry = f64::from(crc) * (2.0 / 65536.0) - 1.0;
+        }
+        Tables { hash, random }
+    }
+
+    fn lattice(&self, x: i64, y: i64, z: i64) -> usize {
+        let mask = |v: i64| (v & 0xFFF) as usize;
+        let h = &self.hash;
+        usize::from(h[usize::from(h[usize::from(h[mask(x)]) ^ mask(y)]) ^ mask(z)]) & 0xFF
+    }
+
+    /// rayshade's INCRSUM: the contribution of lattice entry `m` at
+    /// `offset` from its lattice point, weighted by `weight`.
+    fn contribution(&self, m: usize, weight: f64, offset: DVec3) -> f64 {
+        let r = &self.random[m..m + 4];
+        weight * (r[0] * 0.5 + r[1] * offset.x + r[2] * offset.y + r[3] * offset.z)
+    }
+
+    /// Calls `each` with the table index, weight and offset of the eight
+    /// lattice points around `point`; `None` for a point too far out.
+    fn for_each_corner(&self, point: DVec3, mut each: impl FnMut(usize, f64, DVec3)) -> bool {
+        let shifted = point + DVec3::splat(LATTICE_SHIFT);
+        if !shifted.is_finite() || shifted.abs().max_element() > 1e15 {
+            return false;
+        }
+        let cell = shifted.floor();
+        let fraction = shifted - cell;
+        let s_curve = |t: f64| t * t * (3.0 - 2.0 * t);
+        let s = DVec3::new(
+            s_curve(fraction.x),
+            s_curve(fraction.y),
+            s_curve(fraction.z),
+        );
+        let (ix, iy, iz) = (cell.x as i64, cell.y as i64, cell.z as i64);
+        for corner in 0..8 {
+            let (dx, dy, dz) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+            let pick = |d: i64, s: f64| if d == 1 { s } else { 1.0 - s };
+            let weight = pick(dx, s.x) * pick(dy, s.y) * pick(dz, s.z);
+            let offset = fraction - DVec3::new(dx as f64, dy as f64, dz as f64);
+            each(self.lattice(ix + dx, iy + dy, iz + dz), weight, offset);
+        }
+        true
+    }
+}
+
+/// rayshade's `Noise3`: smooth lattice noise, mostly within [-1, 1]; 0 for
+/// a point that is not finite.
+pub fn noise(point: DVec3) -> f64 {
+    let tables = &*TABLES;
+    let mut sum = 0.0;
+    tables.for_each_corner(point, |m, weight, offset| {
+        sum += tables.contribution(m, weight, offset);
+    });
+    sum
+}
+
+/// rayshade's `DNoise3`: three noises from staggered runs of the table,
+/// which bump maps add to normals.
+pub fn vector_noise(point: DVec3) -> DVec3 {
+    let tables = &*TABLES;
+    let mut sum = DVec3::ZERO;
+    tables.for_each_corner(point, |m, weight, offset| {
+        sum += DVec3::new(
+            tables.contribution(m, weight, offset),
+            tables.contribution(m + 4, weight, offset),
+            tables.contribution(m + 8, weight, offset),
+        );
+    });
+    sum
+}
+
+/// rayshade's `Chaos`: octaves of noise, each at twice the frequency and
+/// half the amplitude of the one before.
+pub fn chaos(point: DVec3, octaves: i32) -> f64 {
+    octave_sum(point, octaves, noise)
+}
+
+/// rayshade's `PAChaos`: as [`chaos`], of the octaves' magnitudes.
+pub fn absolute_chaos(point: DVec3, octaves: i32) -> f64 {
+    octave_sum(point, octaves, |p| noise(p).abs())
+}
+
+fn octave_sum(point: DVec3, octaves: i32, octave: impl Fn(DVec3) -> f64) -> f64 {
+    let mut sum = 0.0;
+    let mut amplitude = 1.0;
+    let mut p = point;
+    for _ in 0..octaves {
+        sum += octave(p) * amplitude;
+        amplitude *= 0.5;
+        p *= 2.0;
+    }
+    sum
+}
+
+/// rayshade's `fBm`: octaves of noise, each `lambda` times the frequency
+/// and `omega` times the amplitude of the one before.
+pub fn fbm(point: DVec3, omega: f64, lambda: f64, octaves: i32) -> f64 {
+    let mut sum = 0.0;
+    let mut amplitude = 1.0;
+    let mut p = point;
+    for _ in 0..octaves {
+        sum += amplitude * noise(p);
+        p *= lambda;
+        amplitude *= omega;
+    }
+    sum
+}
+
+/// rayshade's `VfBm`: [`fbm`] of [`vector_noise`], stopping once the
+/// octaves no longer count.
+pub fn vector_fbm(point: DVec3, omega: f64, lambda: f64, octaves: i32) -> DVec3 {
+    let mut sum = DVec3::ZERO;
+    let mut amplitude = 1.0;
+    let mut p = point;
+    for _ in 0..octaves {
+        sum += amplitude * vector_noise(p);
+        amplitude *= omega;
+        if amplitude < NEGLIGIBLE {
+            break;
+        }
+        p *= lambda;
+    }
+    sum
+}
+
+/// The amplitude ratio of successive fBm octaves for a Hölder exponent
+/// `h`, as rayshade derives it: `lambda^-(h + 1/2)`.
+pub fn fbm_omega(h: f64, lambda: f64) -> f64 {
+    lambda.powf(-0.5 * (1.0 + 2.0 * h))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drand48_matches_the_c_library() {
+        // srand48(1); drand48() three times, from glibc.
+        let mut rng = Drand48::new(1);
+        assert_eq!(rng.uniform(), 0.041630344771878214);
+        assert_eq!(rng.uniform(), 0.45449244472862915);
+        assert_eq!(rng.uniform(), 0.8348172181669149);
+    }
+
+    #[test]
+    fn the_tables_are_a_permutation_and_numbers_in_range() {
+        let tables = &*TABLES;
+        let mut seen = tables.hash.to_vec();
+        seen.sort_unstable();
+        assert!(seen.iter().enumerate().all(|(i, &v)| usize::from(v) == i));
+        assert!(tables.random.iter().all(|r| (-1.0..1.0).contains(r)));
+        // The first entry: the CRC of 24 zero bytes is 0.
+        assert_eq!(tables.random[0], -1.0);
+    }
+
+    #[test]
+    fn noise_is_deterministic_smooth_and_bounded() {
+        let p = DVec3::new(0.25, 0.5, 0.75);
+        assert_eq!(noise(p), noise(p));
+        let step = DVec3::splat(1e-6);
+        assert!((noise(p + step) - noise(p)).abs() < 1e-4);
+        for i in 0..500 {
+            let q = DVec3::new(i as f64 * 0.37, i as f64 * 0.11 - 3.0, i as f64 * 0.73);
+            assert!(noise(q).abs() <= 3.5, "{}", noise(q));
+            assert!(vector_noise(q).abs().max_element() <= 3.5);
+        }
+        assert_eq!(noise(DVec3::splat(f64::NAN)), 0.0);
+        assert_eq!(noise(DVec3::splat(1e300)), 0.0);
+        assert_eq!(vector_noise(DVec3::splat(f64::INFINITY)), DVec3::ZERO);
+    }
+
+    #[test]
+    fn at_a_lattice_point_noise_is_half_the_table_entry() {
+        // Only the corner at the point itself weighs, at zero offset.
+        let tables = &*TABLES;
+        let shifted = LATTICE_SHIFT as i64;
+        let m = tables.lattice(shifted + 2, shifted + 3, shifted + 4);
+        assert_eq!(noise(DVec3::new(2.0, 3.0, 4.0)), tables.random[m] * 0.5);
+        let v = vector_noise(DVec3::new(2.0, 3.0, 4.0));
+        assert_eq!(v.y, tables.random[m + 4] * 0.5);
+    }
+
+    #[test]
+    fn sums_of_octaves_follow_their_definitions() {
+        let p = DVec3::new(1.3, -0.7, 2.1);
+        assert_eq!(chaos(p, 0), 0.0);
+        assert_eq!(chaos(p, 1), noise(p));
+        assert_eq!(chaos(p, 2), noise(p) + 0.5 * noise(p * 2.0));
+        assert_eq!(
+            absolute_chaos(p, 2),
+            noise(p).abs() + 0.5 * noise(p * 2.0).abs()
+        );
+        assert_eq!(fbm(p, 0.5, 2.0, 2), chaos(p, 2));
+        assert_eq!(vector_fbm(p, 0.5, 3.0, 1), vector_noise(p));
+        assert!((fbm_omega(0.5, 2.0) - 0.5).abs() < 1e-15);
+    }
+}
