@@ -90,6 +90,12 @@ pub fn analyze_unless(
     let root = db.add(SourceFile::from_bytes(name, path, bytes));
     let mut preprocessed =
         raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
+    for diagnostic in &mut preprocessed.diagnostics {
+        if let Some(key) = limit_key(diagnostic.code) {
+            let note = format!("the limit is `limits.{key}` in raykit.toml");
+            diagnostic.notes.push(note);
+        }
+    }
     if cancelled() {
         return None;
     }
@@ -108,6 +114,17 @@ pub fn analyze_unless(
         parse,
         scene,
     })
+}
+
+/// The `raykit.toml` key (in `[limits]`) that sets the limit a
+/// preprocessor error reports, so that the error says how to raise it.
+fn limit_key(code: &str) -> Option<&'static str> {
+    match code {
+        "include-depth" => Some("include-depth"),
+        "expansion-limit" => Some("expansion-tokens"),
+        "file-too-large" => Some("file-size"),
+        _ => None,
+    }
 }
 
 /// Reads `path` and analyses it.

@@ -1,6 +1,6 @@
-//! `raykit check` end to end on large generated scenes and on a folder of
-//! 1,000 small ones: throughput and peak memory of the real binary, one
-//! fresh process per run. What linting adds to the analysis is measured
+//! `raykit check` end to end on large generated scenes (up to 50 MB) and
+//! on folders of 1,000 and 10,000 small ones: throughput and peak memory
+//! of the real binary, one fresh process per run. What linting adds to the analysis is measured
 //! in process by raykit-lint's own bench.
 //!
 //! Run with `cargo bench -p raykit-cli --bench check`; the figures go into
@@ -49,8 +49,8 @@ fn run_once(binary: &Path, target: &Path) -> Measurement {
     }
 }
 
-/// How many small scenes the folder case checks.
-const FOLDER_SCENES: usize = 1_000;
+/// How many small scenes the folder cases check.
+const FOLDER_SCENES: [usize; 2] = [1_000, 10_000];
 
 fn report_row(name: &str, bytes: usize, runs: &mut [Measurement]) {
     runs.sort_by_key(|m| m.wall);
@@ -68,9 +68,20 @@ fn report_row(name: &str, bytes: usize, runs: &mut [Measurement]) {
 fn main() {
     let binary = Path::new(env!("CARGO_BIN_EXE_raykit"));
     let dir = tempfile::tempdir().expect("temp dir");
+    let fifty_megabytes = raykit_scenegen::triangles_for_size(50_000_000);
     let scenes = [
-        ("100k spheres in a grid", raykit_scenegen::spheres(100_000)),
-        ("100k triangles", raykit_scenegen::triangles(100_000)),
+        (
+            "100k spheres in a grid".to_owned(),
+            raykit_scenegen::spheres(100_000),
+        ),
+        (
+            "100k triangles".to_owned(),
+            raykit_scenegen::triangles(100_000),
+        ),
+        (
+            format!("{}k triangles", fifty_megabytes / 1000),
+            raykit_scenegen::triangles(fifty_megabytes),
+        ),
     ];
     println!("| scene | size | median time | throughput | peak memory | memory / size |");
     println!("| --- | --- | --- | --- | --- | --- |");
@@ -80,18 +91,17 @@ fn main() {
         let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &path)).collect();
         report_row(name, text.len(), &mut runs);
     }
-    let folder = dir.path().join("folder");
-    std::fs::create_dir(&folder).expect("scene folder");
-    let mut bytes = 0;
-    for i in 0..FOLDER_SCENES {
-        let text = raykit_scenegen::spheres(50 + i % 100);
-        bytes += text.len();
-        std::fs::write(folder.join(format!("scene{i:04}.ray")), text).expect("write scene");
+    for count in FOLDER_SCENES {
+        let folder = dir.path().join(format!("folder{count}"));
+        std::fs::create_dir(&folder).expect("scene folder");
+        let mut bytes = 0;
+        for index in 0..count {
+            let text = raykit_scenegen::folder_scene(index);
+            bytes += text.len();
+            let name = raykit_scenegen::folder_scene_name(index);
+            std::fs::write(folder.join(name), text).expect("write scene");
+        }
+        let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &folder)).collect();
+        report_row(&format!("a folder of {count} scenes"), bytes, &mut runs);
     }
-    let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &folder)).collect();
-    report_row(
-        &format!("a folder of {FOLDER_SCENES} scenes"),
-        bytes,
-        &mut runs,
-    );
 }

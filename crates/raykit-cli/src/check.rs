@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::sync::{Arc, Mutex};
 
 use clap::Args;
-use raykit_analysis::{analyze, analyze_path, Analysis, AnalysisOptions, DiskLoader};
+use raykit_analysis::{analyze, Analysis, AnalysisOptions, DiskLoader};
 use raykit_config::{ConfigError, LoadedConfig};
 use raykit_diagnostics::{Diagnostic, Renderer};
 use raykit_lint::LintSettings;
@@ -138,19 +138,29 @@ fn settings(config: Option<&Path>, base: &AnalysisOptions) -> Result<Settings, V
             .map(|problem| format!("{where_}{}", problem.message))
             .collect::<Vec<_>>()
     })?;
-    let mut options = base.clone();
-    // The command line's -I and -D come after the file's, as cpp reads them.
-    let mut include_dirs = loaded.include_dirs();
-    include_dirs.extend(options.preprocess.include_dirs);
-    options.preprocess.include_dirs = include_dirs.clone();
-    let mut defines = loaded.defines();
-    defines.extend(options.preprocess.defines);
-    options.preprocess.defines = defines;
-    lint.include_dirs = include_dirs;
+    let options = with_config(base, &loaded);
+    lint.include_dirs = options.preprocess.include_dirs.clone();
     Ok(Settings { lint, options })
 }
 
-fn config_error(err: ConfigError) -> String {
+/// The command line's options with a `raykit.toml`'s preprocessor
+/// settings and limits. The command line's -I and -D come after the
+/// file's, as cpp reads them.
+pub fn with_config(base: &AnalysisOptions, loaded: &LoadedConfig) -> AnalysisOptions {
+    let mut options = base.clone();
+    options.preprocess = loaded.preprocess_options();
+    options
+        .preprocess
+        .include_dirs
+        .extend(base.preprocess.include_dirs.iter().cloned());
+    options
+        .preprocess
+        .defines
+        .extend(base.preprocess.defines.iter().cloned());
+    options
+}
+
+pub fn config_error(err: ConfigError) -> String {
     match err {
         ConfigError::Unreadable { path, error } => {
             format!("cannot read {}: {error}", path.display())
@@ -172,6 +182,9 @@ pub fn run(args: &CheckArgs) -> ExitCode {
             "never" => false,
             _ => std::io::stdout().is_terminal(),
         };
+    if args.fix {
+        crate::files::hold_interrupts_during_writes();
+    }
     let base = options(&args.preprocess, args.frame);
     let (inputs, mut trouble) = collect_inputs(&args.paths, args.fix);
     // With one scene the process ends right after it: freeing a large
@@ -306,15 +319,16 @@ fn check_one(
     };
     let mut analysis = match (stdin, &path) {
         (Some(bytes), _) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
-        (None, Some(file)) => match analyze_path(file, &settings.options) {
-            Ok(analysis) => analysis,
-            Err(err) => {
-                outcome
-                    .trouble
-                    .push(format!("cannot read {}: {err}", file.display()));
-                return outcome;
+        (None, Some(file)) => {
+            let limit = settings.options.preprocess.limits.max_file_size;
+            match crate::files::read_scene(file, limit) {
+                Ok(bytes) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
+                Err(problem) => {
+                    outcome.trouble.push(problem);
+                    return outcome;
+                }
             }
-        },
+        }
         (None, None) => return outcome,
     };
     // Standard input is not a file to fix in place.
@@ -324,7 +338,7 @@ fn check_one(
         if let (Some(path), Some((fixed, changes))) =
             (&path, apply_safe_fixes(&analysis, &findings))
         {
-            if let Err(err) = std::fs::write(path, &fixed) {
+            if let Err(err) = crate::files::write_atomically(path, &fixed) {
                 outcome
                     .trouble
                     .push(format!("cannot write {}: {err}", path.display()));
@@ -406,12 +420,15 @@ fn apply_safe_fixes(
     }
     // The original bytes keep any invalid UTF-8 as it was; each replaced
     // byte is one byte in the text too, so the offsets hold.
-    let mut bytes = analysis.db.get(root).original_bytes();
+    let original = analysis.db.get(root).original_bytes();
+    let mut bytes = original.clone();
     taken.sort_by_key(|&(start, end, _)| std::cmp::Reverse((start, end)));
     for (start, end, replacement) in taken {
         bytes.splice(start as usize..end as usize, replacement.bytes());
     }
-    Some((bytes, changes))
+    // Fixes that put back what is there change nothing: the file is not
+    // written.
+    (bytes != original).then_some((bytes, changes))
 }
 
 fn summary_line(summary: &Summary) -> String {

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use raykit_analysis::{DiskLoader, PreprocessOptions};
-use raykit_config::{ConfigError, LoadedConfig};
+use raykit_analysis::DiskLoader;
+use raykit_config::LoadedConfig;
 use raykit_fmt::{format_file, FormatOptions};
 use raykit_span::SourceFile;
 
@@ -37,6 +37,9 @@ enum Outcome {
 }
 
 pub fn run(args: &FmtArgs) -> ExitCode {
+    if !args.check && !args.diff {
+        crate::files::hold_interrupts_during_writes();
+    }
     let paths = if args.paths.is_empty() {
         vec![PathBuf::from(".")]
     } else {
@@ -90,25 +93,26 @@ fn scenes_under(dir: &Path) -> Vec<PathBuf> {
 
 fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
     let from_stdin = path.as_os_str() == "-";
-    let (name, bytes, located_at) = if from_stdin {
+    let located_at = if from_stdin {
+        let cwd = std::env::current_dir().map_err(|err| format!("no current folder: {err}"))?;
+        cwd.join("<stdin>")
+    } else {
+        path.to_path_buf()
+    };
+    let config = config_for(&located_at)?;
+    let (name, bytes) = if from_stdin {
         let mut bytes = Vec::new();
         std::io::stdin()
             .read_to_end(&mut bytes)
             .map_err(|err| format!("cannot read standard input: {err}"))?;
-        let cwd = std::env::current_dir().map_err(|err| format!("no current folder: {err}"))?;
-        ("<stdin>".to_owned(), bytes, cwd.join("<stdin>"))
+        ("<stdin>".to_owned(), bytes)
     } else {
-        let bytes =
-            std::fs::read(path).map_err(|err| format!("cannot read {}: {err}", path.display()))?;
-        (path.display().to_string(), bytes, path.to_path_buf())
+        let limit = config.preprocess_limits().max_file_size;
+        let bytes = crate::files::read_scene(path, limit)?;
+        (path.display().to_string(), bytes)
     };
-    let config = config_for(&located_at)?;
     let source = SourceFile::from_bytes(name.as_str(), Some(located_at.clone()), bytes);
-    let preprocess = PreprocessOptions {
-        defines: config.defines(),
-        include_dirs: config.include_dirs(),
-        ..PreprocessOptions::default()
-    };
+    let preprocess = config.preprocess_options();
     let options = FormatOptions::from_config(&config.config.format);
     let formatted = format_file(
         &source.text,
@@ -132,7 +136,7 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
                 .write_all(&formatted_bytes)
                 .map_err(|err| format!("cannot write standard output: {err}"))?;
         } else if changed {
-            write_atomically(path, &formatted_bytes)
+            crate::files::write_atomically(path, &formatted_bytes)
                 .map_err(|err| format!("cannot write {}: {err}", path.display()))?;
         }
     }
@@ -144,14 +148,7 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
 }
 
 fn config_for(scene: &Path) -> Result<LoadedConfig, String> {
-    raykit_config::load_for(scene).map_err(|err| match err {
-        ConfigError::Unreadable { path, error } => {
-            format!("cannot read {}: {error}", path.display())
-        }
-        ConfigError::Invalid { db, diagnostic } => {
-            raykit_diagnostics::render(&db, &diagnostic, false)
-        }
-    })
+    raykit_config::load_for(scene).map_err(crate::check::config_error)
 }
 
 /// The formatted text with the file's invalid UTF-8 bytes put back. Each
@@ -191,20 +188,4 @@ fn print_diff(name: &str, before: &str, after: &str) {
         .to_string();
     let stdout = std::io::stdout();
     let _ = stdout.lock().write_all(unified.as_bytes());
-}
-
-/// Replaces the file at `path` (through a symlink: its target) with
-/// `bytes` by writing a temporary file beside it and renaming it over the
-/// original, so a failure at any point leaves the original untouched. The
-/// original's permissions are kept.
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let target = std::fs::canonicalize(path)?;
-    let dir = target.parent().unwrap_or_else(|| Path::new("."));
-    let permissions = std::fs::metadata(&target)?.permissions();
-    let mut temp = tempfile::NamedTempFile::new_in(dir)?;
-    temp.write_all(bytes)?;
-    temp.as_file().sync_all()?;
-    temp.as_file().set_permissions(permissions)?;
-    temp.persist(&target).map_err(|err| err.error)?;
-    Ok(())
 }

@@ -1,6 +1,7 @@
 //! `raykit`: one binary, a thin layer over the library crates.
 
 mod check;
+mod files;
 mod fmt;
 mod lsp;
 mod render;

@@ -1,14 +1,17 @@
 //! `raykit render`: analyse a scene, render it with raykit-render, and
 //! write the image atomically (to a temporary file beside the target,
 //! renamed over it once complete), so no partial image is ever left.
+//! The render time limit cancels the render through its cancel token.
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::time::{Duration, Instant};
 
 use clap::Args;
-use raykit_analysis::analyze_path;
-use raykit_diagnostics::Renderer;
+use raykit_analysis::{analyze, DiskLoader};
+use raykit_diagnostics::{Diagnostic, Renderer};
 use raykit_render::{Eye, RenderError, RenderOptions, Resources, Stereo};
 use raykit_scene::Convention;
 
@@ -51,9 +54,14 @@ pub struct RenderArgs {
     /// Write to the scene's `outfile` when no -o is given.
     #[arg(long)]
     pub honor_outfile: bool,
-    /// The largest image, in pixels, that is rendered.
-    #[arg(long, default_value_t = 1 << 26)]
-    pub max_pixels: u64,
+    /// The largest image, in pixels, that is rendered (instead of
+    /// `limits.max-pixels` in raykit.toml; default 67108864).
+    #[arg(long)]
+    pub max_pixels: Option<u64>,
+    /// Give up after this many seconds, writing nothing (instead of
+    /// `limits.render-time` in raykit.toml; default 600).
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
+    pub timeout: Option<Duration>,
     #[command(flatten)]
     pub preprocess: PreprocessArgs,
 }
@@ -69,18 +77,46 @@ fn parse_size(text: &str) -> Result<[u32; 2], String> {
     Ok([parse(w)?, parse(h)?])
 }
 
+fn parse_seconds(text: &str) -> Result<Duration, String> {
+    match text.trim().parse::<f64>().map(Duration::try_from_secs_f64) {
+        Ok(Ok(duration)) if !duration.is_zero() => Ok(duration),
+        _ => Err(format!("`{text}` is not a positive number of seconds")),
+    }
+}
+
 const EXIT_FAILED: u8 = 1;
 const EXIT_TROUBLE: u8 = 2;
 
 pub fn run(args: &RenderArgs) -> ExitCode {
-    let mut options = crate::check::options(&args.preprocess, args.frame);
+    let started = Instant::now();
+    crate::files::hold_interrupts_during_writes();
+    let config = match raykit_config::load_for(&args.scene) {
+        Ok(config) => config,
+        Err(err) => {
+            eprintln!("error: {}", crate::check::config_error(err).trim_end());
+            return ExitCode::from(EXIT_TROUBLE);
+        }
+    };
+    let time_limit = args.timeout.unwrap_or_else(|| config.render_time());
+    let max_pixels = args.max_pixels.unwrap_or_else(|| config.max_pixels());
+    let mut options = crate::check::with_config(
+        &crate::check::options(&args.preprocess, args.frame),
+        &config,
+    );
     if args.compat == "rayshade4" {
         options.build.convention = Convention::Rayshade4;
     }
-    let analysis = match analyze_path(&args.scene, &options) {
-        Ok(analysis) => analysis,
-        Err(err) => {
-            eprintln!("error: cannot read {}: {err}", args.scene.display());
+    let limit = options.preprocess.limits.max_file_size;
+    let analysis = match crate::files::read_scene(&args.scene, limit) {
+        Ok(bytes) => analyze(
+            &args.scene.display().to_string(),
+            Some(args.scene.clone()),
+            bytes,
+            &options,
+            &DiskLoader,
+        ),
+        Err(problem) => {
+            eprintln!("error: {problem}");
             return ExitCode::from(EXIT_TROUBLE);
         }
     };
@@ -126,7 +162,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         .map(Path::to_path_buf)
         .into_iter()
         .collect();
-    search_dirs.extend(args.preprocess.include_dirs.iter().cloned());
+    search_dirs.extend(options.preprocess.include_dirs.iter().cloned());
     let stereo = match (args.eye.as_deref(), args.stereo.as_deref()) {
         (Some("left"), _) => Some(Stereo::Eye(Eye::Left)),
         (Some(_), _) => Some(Stereo::Eye(Eye::Right)),
@@ -139,7 +175,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         preview: args.preview,
         stereo,
         eye_separation: args.eyesep,
-        max_pixels: args.max_pixels,
+        max_pixels,
         resources: Resources::new(search_dirs),
         ..RenderOptions::default()
     };
@@ -158,15 +194,26 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             }
         }
     };
-    let rendered = match raykit_render::render(scene, &render_options, &progress) {
+    let rendered = render_within(
+        started + time_limit,
+        &render_options,
+        |options: &RenderOptions| raykit_render::render(scene, options, &progress),
+    );
+    let rendered = match rendered {
         Ok(rendered) => rendered,
         Err(RenderError::Invalid(diagnostics)) => {
+            let diagnostics: Vec<Diagnostic> =
+                diagnostics.into_iter().map(name_the_pixel_limit).collect();
             report(&diagnostics.iter().collect::<Vec<_>>());
             eprintln!("error: nothing rendered");
             return ExitCode::from(EXIT_FAILED);
         }
+        // Nothing else cancels a render from the command line.
         Err(RenderError::Cancelled) => {
-            eprintln!("error: the render was cancelled");
+            eprintln!(
+                "error: the render time limit ({} s, `--timeout` or `limits.render-time` in raykit.toml) was reached; nothing written",
+                time_limit.as_secs_f64()
+            );
             return ExitCode::from(EXIT_FAILED);
         }
     };
@@ -185,36 +232,40 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             }
         }
     };
-    if let Err(err) = write_atomically(&output, &bytes) {
+    if let Err(err) = crate::files::write_atomically(&output, &bytes) {
         eprintln!("error: cannot write {}: {err}", output.display());
         return ExitCode::from(EXIT_FAILED);
     }
     ExitCode::SUCCESS
 }
 
-/// Writes `bytes` to a temporary file in `path`'s folder and renames it
-/// over `path`: readers see the old file or the whole new one.
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(std::io::ErrorKind::InvalidInput, "the output names no file")
-    })?;
-    let temporary = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut file = std::fs::File::create(&temporary)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temporary, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary);
+/// Runs `render` with a timer that cancels it through the options'
+/// cancel token once `deadline` has passed. The timer ends with the render.
+fn render_within<T>(
+    deadline: Instant,
+    options: &RenderOptions,
+    render: impl FnOnce(&RenderOptions) -> T,
+) -> T {
+    let (finished, finished_seen) = mpsc::channel::<()>();
+    let cancel = options.cancel.clone();
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            let remaining = deadline.saturating_duration_since(Instant::now());
+            if finished_seen.recv_timeout(remaining) == Err(RecvTimeoutError::Timeout) {
+                cancel.cancel();
+            }
+        });
+        let result = render(options);
+        drop(finished);
+        result
+    })
+}
+
+/// The renderer's image size error, with the two ways to raise the limit.
+fn name_the_pixel_limit(diagnostic: Diagnostic) -> Diagnostic {
+    if diagnostic.code == "image-too-large" {
+        diagnostic.with_note("the limit is --max-pixels or `limits.max-pixels` in raykit.toml")
+    } else {
+        diagnostic
     }
-    result
 }

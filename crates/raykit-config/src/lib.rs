@@ -16,6 +16,13 @@
 //! [format]
 //! indent-width = 4
 //! use-tabs = false
+//!
+//! [limits]                    # each raises (or lowers) one bound
+//! include-depth = 64
+//! expansion-tokens = 50000000
+//! file-size = 268435456       # bytes
+//! max-pixels = 67108864
+//! render-time = 600           # seconds
 //! ```
 //!
 //! Unknown keys are errors, so a typo never silently does nothing. Rule
@@ -23,12 +30,21 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use raykit_diagnostics::Diagnostic;
+use raykit_preprocessor::{Limits, Options as PreprocessOptions};
 use raykit_span::{FileId, SourceDb, SourceFile, Span};
-use serde::Deserialize;
+use serde::{Deserialize, Deserializer};
 
 pub const FILE_NAME: &str = "raykit.toml";
+
+/// The largest image `raykit render` draws unless told otherwise.
+pub const DEFAULT_MAX_PIXELS: u64 = 1 << 26;
+/// How long `raykit render` may take unless told otherwise: long enough
+/// for any real scene at full quality, short enough that a hostile one
+/// cannot hold a machine.
+pub const DEFAULT_RENDER_TIME: Duration = Duration::from_secs(600);
 
 #[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
@@ -60,12 +76,67 @@ pub struct FormatConfig {
     pub use_tabs: Option<bool>,
 }
 
+/// The `[limits]` table: bounds that keep hostile or broken input in
+/// check. Unset keys keep their defaults ([`Limits::default`],
+/// [`DEFAULT_MAX_PIXELS`], [`DEFAULT_RENDER_TIME`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct LimitsConfig {
+    /// How deep `#include`s may nest.
+    pub include_depth: Option<usize>,
+    /// How many tokens the preprocessor may put out, macro expansions
+    /// included.
+    pub expansion_tokens: Option<usize>,
+    /// The largest scene or included file read, in bytes.
+    #[serde(deserialize_with = "file_size")]
+    pub file_size: Option<u64>,
+    /// The largest image `raykit render` draws, in pixels.
+    pub max_pixels: Option<u64>,
+    /// How long `raykit render` may take, in seconds.
+    #[serde(deserialize_with = "seconds")]
+    pub render_time: Option<Duration>,
+}
+
+/// Spans are 32-bit byte offsets, so no file can be larger than this.
+const LARGEST_FILE: u64 = u32::MAX as u64;
+
+fn file_size<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<u64>, D::Error> {
+    let bytes = u64::deserialize(deserializer)?;
+    if bytes > LARGEST_FILE {
+        return Err(serde::de::Error::custom(format!(
+            "file-size is at most {LARGEST_FILE} bytes (4 GiB): raykit counts a file's bytes in 32 bits"
+        )));
+    }
+    Ok(Some(bytes))
+}
+
+fn seconds<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<Duration>, D::Error> {
+    /// TOML keeps integers and floats apart; a time may be written either way.
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Seconds {
+        Whole(u64),
+        Fraction(f64),
+    }
+    let duration = match Seconds::deserialize(deserializer)? {
+        Seconds::Whole(seconds) => Ok(Duration::from_secs(seconds)),
+        Seconds::Fraction(seconds) => Duration::try_from_secs_f64(seconds),
+    };
+    match duration {
+        Ok(duration) if !duration.is_zero() => Ok(Some(duration)),
+        _ => Err(serde::de::Error::custom(
+            "render-time is a positive number of seconds",
+        )),
+    }
+}
+
 #[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct Config {
     pub preprocessor: PreprocessorConfig,
     pub lint: LintConfig,
     pub format: FormatConfig,
+    pub limits: LimitsConfig,
 }
 
 /// A configuration and where it came from.
@@ -101,6 +172,41 @@ impl LoadedConfig {
             .iter()
             .map(|dir| base.join(dir))
             .collect()
+    }
+
+    /// The preprocessor's limits: the defaults, with `[limits]` over them.
+    pub fn preprocess_limits(&self) -> Limits {
+        let set = &self.config.limits;
+        let defaults = Limits::default();
+        Limits {
+            max_include_depth: set.include_depth.unwrap_or(defaults.max_include_depth),
+            max_expanded_tokens: set.expansion_tokens.unwrap_or(defaults.max_expanded_tokens),
+            max_file_size: set.file_size.unwrap_or(defaults.max_file_size),
+            ..defaults
+        }
+    }
+
+    /// Everything the preprocessor takes from this file: include
+    /// directories, defines and limits.
+    pub fn preprocess_options(&self) -> PreprocessOptions {
+        PreprocessOptions {
+            defines: self.defines(),
+            include_dirs: self.include_dirs(),
+            limits: self.preprocess_limits(),
+        }
+    }
+
+    /// The largest image `raykit render` draws.
+    pub fn max_pixels(&self) -> u64 {
+        self.config.limits.max_pixels.unwrap_or(DEFAULT_MAX_PIXELS)
+    }
+
+    /// How long `raykit render` may take.
+    pub fn render_time(&self) -> Duration {
+        self.config
+            .limits
+            .render_time
+            .unwrap_or(DEFAULT_RENDER_TIME)
     }
 }
 
@@ -201,6 +307,12 @@ per-path-ignores = { "legacy/*.ray" = ["undefined-name"] }
 [format]
 indent-width = 2
 use-tabs = true
+[limits]
+include-depth = 200
+expansion-tokens = 1000
+file-size = 4096
+max-pixels = 100
+render-time = 2.5
 "#,
             FileId(0),
         )
@@ -210,6 +322,56 @@ use-tabs = true
         assert_eq!(config.lint.severity["default-eye"], "warning");
         assert_eq!(config.format.indent_width, Some(2));
         assert_eq!(config.format.use_tabs, Some(true));
+        let loaded = LoadedConfig { config, path: None };
+        let limits = loaded.preprocess_limits();
+        assert_eq!(limits.max_include_depth, 200);
+        assert_eq!(limits.max_expanded_tokens, 1000);
+        assert_eq!(limits.max_file_size, 4096);
+        assert_eq!(
+            limits.max_expansion_depth,
+            Limits::default().max_expansion_depth
+        );
+        assert_eq!(loaded.max_pixels(), 100);
+        assert_eq!(loaded.render_time(), Duration::from_millis(2500));
+    }
+
+    #[test]
+    fn limits_default_when_unset() {
+        let loaded = LoadedConfig::default();
+        assert_eq!(loaded.preprocess_limits(), Limits::default());
+        assert_eq!(loaded.max_pixels(), DEFAULT_MAX_PIXELS);
+        assert_eq!(loaded.render_time(), DEFAULT_RENDER_TIME);
+        let whole = parse("[limits]\nrender-time = 30\n", FileId(0)).unwrap();
+        assert_eq!(whole.limits.render_time, Some(Duration::from_secs(30)));
+    }
+
+    #[test]
+    fn out_of_range_limits_are_errors_at_the_value() {
+        for (text, value, said) in [
+            (
+                "[limits]\nrender-time = 0\n",
+                "0",
+                "positive number of seconds",
+            ),
+            (
+                "[limits]\nrender-time = -1.5\n",
+                "-1.5",
+                "positive number of seconds",
+            ),
+            (
+                "[limits]\nfile-size = 5000000000\n",
+                "5000000000",
+                "at most 4294967295",
+            ),
+            ("[limits]\ninclude-depth = -1\n", "-1", ""),
+        ] {
+            let error = parse(text, FileId(0)).unwrap_err();
+            assert_eq!(&text[error.span.range()], value, "{text}");
+            assert!(error.message.contains(said), "{}", error.message);
+        }
+        let unknown = "[limits]\nnesting = 3\n";
+        let error = parse(unknown, FileId(0)).unwrap_err();
+        assert_eq!(&unknown[error.span.range()], "nesting");
     }
 
     #[test]

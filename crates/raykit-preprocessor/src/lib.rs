@@ -200,15 +200,21 @@ impl FileLoader for NoFiles {
 
 /// Bounds that keep hostile or broken input from hanging the preprocessor
 /// or exhausting memory. Each one, when hit, is an error that names it.
+/// Users set them in the `[limits]` table of `raykit.toml` (the key of
+/// each is given below; raykit-config reads them).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Limits {
+    /// How deep `#include`s nest; `include-depth`.
     pub max_include_depth: usize,
     /// Total output tokens; macro substitution work is held to the same
-    /// number separately.
+    /// number separately. `expansion-tokens`.
     pub max_expanded_tokens: usize,
     /// Macro expansions nested inside one another (this also bounds the
-    /// preprocessor's own recursion, so keep it in the hundreds).
+    /// preprocessor's own recursion, so keep it in the hundreds). Not a
+    /// user setting, for that reason.
     pub max_expansion_depth: usize,
+    /// The largest file read, in bytes (never more than 4 GiB, as spans
+    /// are 32-bit); `file-size`.
     pub max_file_size: u64,
 }
 

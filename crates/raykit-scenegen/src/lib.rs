@@ -67,6 +67,25 @@ pub fn triangles(count: usize) -> String {
     out
 }
 
+/// The `index`th scene of a folder of many small ones: 50 to 149 spheres,
+/// about 2 to 5 KB.
+pub fn folder_scene(index: usize) -> String {
+    spheres(50 + index % 100)
+}
+
+/// The file name of the `index`th scene of such a folder.
+pub fn folder_scene_name(index: usize) -> String {
+    format!("scene{index:05}.ray")
+}
+
+/// How many triangles make a scene of about `bytes` bytes.
+pub fn triangles_for_size(bytes: usize) -> usize {
+    bytes.div_ceil(TRIANGLE_BYTES)
+}
+
+/// The bytes of one triangle line of [`triangles`], on average.
+const TRIANGLE_BYTES: usize = 123;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -78,5 +97,9 @@ mod tests {
         assert_eq!(t.matches("\ntriangle ").count(), 1000);
         assert_eq!(spheres(100).matches("sphere ").count(), 100);
         assert_eq!(triangles(10), triangles(10), "deterministic");
+        let sized = triangles(triangles_for_size(1_000_000)).len();
+        assert!((950_000..1_050_000).contains(&sized), "{sized}");
+        assert_ne!(folder_scene(0), folder_scene(1));
+        assert_eq!(folder_scene_name(7), "scene00007.ray");
     }
 }

@@ -1,0 +1,180 @@
+//! Reading scenes and writing results safely: a scene larger than the file
+//! size limit is refused before it is read, and every file raykit writes
+//! (`fmt`, `check --fix`, `render`) is replaced atomically, so that a
+//! reader, a crash or an interruption sees the old file or the whole new
+//! one, never a part.
+//!
+//! A write goes to a temporary file beside the target, named
+//! `.NAME.XXXXXX.raykit-tmp`, which is renamed over the target once it is
+//! complete and on disk. SIGINT, SIGTERM and SIGHUP are held off while a
+//! write is under way: the write finishes (or its temporary file is
+//! removed) and the process then exits, so no temporary file is left
+//! behind. SIGKILL cannot be held off: it may leave a temporary file, but
+//! never a damaged target.
+
+use std::ffi::c_int;
+use std::io::{self, Read, Write};
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicI32, AtomicUsize, Ordering};
+
+/// The text of the message that names the file size limit and its key.
+pub fn file_size_limit(limit: u64) -> String {
+    format!("the file size limit ({limit} bytes, `limits.file-size` in raykit.toml)")
+}
+
+/// Reads the scene at `path`, refusing one larger than `limit` bytes
+/// without reading it (a file that grows while it is read is cut off one
+/// byte past the limit, so the refusal still holds).
+pub fn read_scene(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+    let cannot_read = |err: io::Error| format!("cannot read {}: {err}", path.display());
+    let file = std::fs::File::open(path).map_err(cannot_read)?;
+    let too_large = |size: u64| {
+        format!(
+            "{} is {size} bytes, more than {}; it is not read",
+            path.display(),
+            file_size_limit(limit)
+        )
+    };
+    let size = file.metadata().map_err(cannot_read)?.len();
+    if size > limit {
+        return Err(too_large(size));
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(cannot_read)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// Replaces the file at `path` (through a symlink: its target) with
+/// `bytes`, or creates it. An existing file keeps its permissions and,
+/// where allowed, its owner. A file without any write permission is
+/// refused even for root, who could otherwise replace it: its mode says
+/// it is not to be changed.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let existing = match std::fs::canonicalize(path) {
+        Ok(target) => Some(target),
+        Err(err) if err.kind() == io::ErrorKind::NotFound => None,
+        Err(err) => return Err(err),
+    };
+    let target = existing.clone().unwrap_or_else(|| path.to_path_buf());
+    let original = match &existing {
+        Some(target) => Some(writable_metadata(target)?),
+        None => None,
+    };
+    let dir = match target.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = target
+        .file_name()
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path names no file"))?;
+    // Declared first, so that it is dropped last: after the temporary
+    // file is renamed or removed.
+    let _writing = WriteGuard::begin()?;
+    let mut temp = tempfile::Builder::new()
+        .prefix(&format!(".{}.", name.to_string_lossy()))
+        .suffix(".raykit-tmp")
+        // The mode a new file would get: the process's umask applies.
+        .permissions(std::fs::Permissions::from_mode(0o666))
+        .tempfile_in(&dir)?;
+    temp.write_all(bytes)?;
+    if let Some(original) = &original {
+        let file = temp.as_file();
+        if file.metadata()?.uid() != original.uid() || file.metadata()?.gid() != original.gid() {
+            // Only root may give a file away; anyone else keeps the new
+            // file as their own, as any editor would.
+            let _ = std::os::unix::fs::fchown(file, Some(original.uid()), Some(original.gid()));
+        }
+        file.set_permissions(original.permissions())?;
+    }
+    temp.as_file().sync_all()?;
+    temp.persist(&target).map_err(|err| err.error)?;
+    Ok(())
+}
+
+/// The metadata of an existing target, or why it may not be replaced.
+fn writable_metadata(target: &Path) -> io::Result<std::fs::Metadata> {
+    let metadata = std::fs::metadata(target)?;
+    if metadata.permissions().readonly() {
+        return Err(io::Error::new(
+            io::ErrorKind::PermissionDenied,
+            "the file is read-only",
+        ));
+    }
+    // The kernel's own check: refuses an immutable file (`chattr +i`) even
+    // to root, and a file its owner has closed to us.
+    std::fs::OpenOptions::new().write(true).open(target)?;
+    Ok(metadata)
+}
+
+/// The signal that asked the process to stop, or 0.
+static STOP_SIGNAL: AtomicI32 = AtomicI32::new(0);
+/// Writes begun and not yet finished.
+static WRITES_UNDER_WAY: AtomicUsize = AtomicUsize::new(0);
+
+const SIGHUP: c_int = 1;
+const SIGINT: c_int = 2;
+const SIGTERM: c_int = 15;
+
+extern "C" {
+    // Two calls of the C library, declared here rather than through a
+    // crate for them: `signal` installs a handler, `_exit` ends the process
+    // at once and may be called from one.
+    fn signal(signum: c_int, handler: extern "C" fn(c_int)) -> usize;
+    fn _exit(status: c_int) -> !;
+}
+
+/// Makes SIGINT, SIGTERM and SIGHUP wait for any write under way; see the
+/// module documentation. Called by the commands that write files.
+pub fn hold_interrupts_during_writes() {
+    for signum in [SIGHUP, SIGINT, SIGTERM] {
+        // SAFETY: `on_stop_signal` only touches atomics and calls `_exit`,
+        // both async-signal-safe.
+        unsafe {
+            signal(signum, on_stop_signal);
+        }
+    }
+}
+
+extern "C" fn on_stop_signal(signum: c_int) {
+    STOP_SIGNAL.store(signum, Ordering::SeqCst);
+    if WRITES_UNDER_WAY.load(Ordering::SeqCst) == 0 {
+        // SAFETY: `_exit` is async-signal-safe; no write is under way, so
+        // no temporary file exists.
+        unsafe { _exit(128 + signum) }
+    }
+}
+
+/// One write under way. The last to finish after a stop signal ends the
+/// process; a write that would begin after one does not.
+struct WriteGuard;
+
+impl WriteGuard {
+    fn begin() -> io::Result<WriteGuard> {
+        WRITES_UNDER_WAY.fetch_add(1, Ordering::SeqCst);
+        // Counted before the signal is looked at: a handler that saw no
+        // write under way has already stored its signal, which is seen here.
+        let guard = WriteGuard;
+        if STOP_SIGNAL.load(Ordering::SeqCst) != 0 {
+            return Err(io::Error::new(io::ErrorKind::Interrupted, "interrupted"));
+        }
+        Ok(guard)
+    }
+}
+
+impl Drop for WriteGuard {
+    fn drop(&mut self) {
+        let before = WRITES_UNDER_WAY.fetch_sub(1, Ordering::SeqCst);
+        let signum = STOP_SIGNAL.load(Ordering::SeqCst);
+        if signum != 0 && before == 1 {
+            // SAFETY: `_exit` ends the process; the last write is done and
+            // its temporary file renamed or removed.
+            unsafe { _exit(128 + signum) }
+        }
+    }
+}
