@@ -7,12 +7,20 @@
 //! meanwhile (newest wins). Requests are answered from the last finished
 //! analysis.
 
+mod confine;
 mod convert;
 mod server;
 mod transport;
 
 pub use server::Backend;
 
+use std::future::{poll_fn, Future};
+use std::pin::pin;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::task::Poll;
+
+use tokio::sync::Notify;
 use tower_lsp_server::{LspService, Server};
 
 /// When set, the server offers `raykit/panicForTesting`, a request whose
@@ -21,29 +29,44 @@ use tower_lsp_server::{LspService, Server};
 pub const FAULT_INJECTION: &str = "RAYKIT_LSP_FAULT_INJECTION";
 
 /// Serves the protocol on standard input and output until the client says
-/// `exit` (or goes away).
+/// `exit` or goes away (closes either stream). As the protocol asks, the
+/// process then ends with status 0 if the client asked for `shutdown`
+/// first, and 1 otherwise: this function does not return in that case.
 pub fn run_stdio() -> std::io::Result<()> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
+    let shut_down = Arc::new(AtomicBool::new(false));
+    let backend_shut_down = shut_down.clone();
     runtime.block_on(async {
-        let mut builder = LspService::build(Backend::new)
+        let mut builder = LspService::build(move |client| Backend::new(client, backend_shut_down))
             .custom_method(transport::INVALID_MESSAGE, Backend::invalid_message)
             .custom_method("raykit/ruleExplanation", Backend::rule_explanation);
         if std::env::var_os(FAULT_INJECTION).is_some() {
             builder = builder.custom_method("raykit/panicForTesting", Backend::panic_for_testing);
         }
         let (service, socket) = builder.finish();
-        Server::new(
+        let output_closed = Arc::new(Notify::new());
+        let serving = Server::new(
             transport::checked(tokio::io::stdin()),
-            tokio::io::stdout(),
+            transport::Output::new(tokio::io::stdout(), output_closed.clone()),
             socket,
         )
-        .serve(service)
+        .serve(service);
+        let client_gone = output_closed.notified();
+        let (mut serving, mut client_gone) = (pin!(serving), pin!(client_gone));
+        poll_fn(|cx| match serving.as_mut().poll(cx) {
+            Poll::Ready(()) => Poll::Ready(()),
+            Poll::Pending => client_gone.as_mut().poll(cx),
+        })
         .await;
     });
     // Standard input may still be open (the client keeps it after `exit`):
-    // do not wait for the runtime's blocked reader.
+    // do not wait for the runtime's blocked reader, nor for an analysis or
+    // preview still running on a blocking thread.
     runtime.shutdown_background();
+    if !shut_down.load(Ordering::Relaxed) {
+        std::process::exit(1);
+    }
     Ok(())
 }

@@ -1,9 +1,9 @@
 use std::collections::{BTreeMap, HashMap};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use raykit_analysis::{analyze_unless, Analysis, AnalysisOptions, DiskLoader};
+use raykit_analysis::{analyze_unless, Analysis, AnalysisOptions};
 use raykit_ide::{
     CompletionKind as IdeCompletionKind, InlayKind, SemanticKind, Symbol,
     SymbolKind as IdeSymbolKind,
@@ -13,6 +13,7 @@ use tower_lsp_server::jsonrpc::{self, Result};
 use tower_lsp_server::ls_types::*;
 use tower_lsp_server::{Client, LanguageServer};
 
+use crate::confine::{self, ConfinedLoader, ReadPolicy};
 use crate::convert;
 
 /// An analysis and the findings of every stage and of the linter, as
@@ -20,6 +21,11 @@ use crate::convert;
 struct Analysed {
     analysis: Analysis,
     findings: Vec<raykit_diagnostics::Diagnostic>,
+    /// Where the analysis was allowed to read; the preview keeps to it.
+    policy: ReadPolicy,
+    /// The include directories searched (raykit.toml's, then the
+    /// editor's), which the preview searches for data files too.
+    include_dirs: Vec<PathBuf>,
 }
 
 impl std::ops::Deref for Analysed {
@@ -32,7 +38,11 @@ impl std::ops::Deref for Analysed {
 
 struct Document {
     text: String,
+    /// The client's version of `text`, sent back with its diagnostics.
     version: i32,
+    /// Counts the changes to `text`. The client's version cannot tell
+    /// whether the text changed: a client may repeat or lower it.
+    revision: u64,
     /// The newest finished analysis; requests are answered from it while
     /// a newer one runs.
     analysis: Option<Arc<Analysed>>,
@@ -43,6 +53,31 @@ struct Document {
     /// The preview render running for this document, if any: a newer edit
     /// or preview request cancels it.
     preview: Option<raykit_render::CancelToken>,
+}
+
+impl Document {
+    /// After the text changed: the running analysis and preview are stale.
+    fn text_changed(&mut self, version: i32) {
+        self.version = version;
+        self.revision += 1;
+        if let Some(render) = self.preview.take() {
+            render.cancel();
+        }
+        if let Some(stale) = &self.running {
+            stale.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+/// Cancels a preview render when its request goes away: answered, or
+/// dropped by `$/cancelRequest`, which would otherwise leave the render
+/// running on its blocking thread.
+struct CancelOnDrop(raykit_render::CancelToken);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.cancel();
+    }
 }
 
 /// Which kinds of inlay hints the user wants (`inlayHints.parameters` and
@@ -75,11 +110,12 @@ impl InlayChoice {
 
 /// What the editor's own settings add to `raykit.toml`: include
 /// directories and defines (after the file's, as `-I` and `-D` on the
-/// command line).
+/// command line), and whether reads may leave the workspace.
 #[derive(Clone, Default)]
 struct EditorPreprocess {
-    include_dirs: Vec<std::path::PathBuf>,
+    include_dirs: Vec<PathBuf>,
     defines: Vec<String>,
+    reads_anywhere: bool,
 }
 
 impl EditorPreprocess {
@@ -98,6 +134,15 @@ impl EditorPreprocess {
         if let Some(defines) = strings("defines") {
             self.defines = defines;
         }
+        if let Some(anywhere) = settings[confine::ALLOW_OUTSIDE_SETTING].as_bool() {
+            self.reads_anywhere = anywhere;
+        }
+    }
+
+    /// Where an analysis of the document at `path` may read.
+    fn read_policy(&self, workspace: &[PathBuf], path: Option<&Path>) -> ReadPolicy {
+        let folders = workspace.iter().chain(&self.include_dirs);
+        ReadPolicy::new(folders.map(PathBuf::as_path), path, self.reads_anywhere)
     }
 }
 
@@ -105,6 +150,9 @@ struct State {
     encoding: Encoding,
     inlay: InlayChoice,
     preprocess: EditorPreprocess,
+    /// The workspace folders the client named (its root URI when it names
+    /// none), where reads are confined to.
+    workspace: Vec<PathBuf>,
     documents: HashMap<Uri, Document>,
     /// The semantic tokens last sent for each document, by result id, so
     /// that a delta can be computed against them.
@@ -115,6 +163,8 @@ struct State {
 pub struct Backend {
     client: Client,
     state: Mutex<State>,
+    /// Set by `shutdown`: the process's exit status depends on it.
+    shut_down: Arc<AtomicBool>,
 }
 
 /// An analysis and how positions are counted, for answering one request.
@@ -130,6 +180,13 @@ impl Snapshot {
             position,
             self.encoding,
         )
+    }
+
+    /// The span of `range` in the root file, in order even when the
+    /// client sent its ends the wrong way round.
+    fn root_span(&self, range: Range) -> Span {
+        let (start, end) = (self.root_offset(range.start), self.root_offset(range.end));
+        Span::new(self.analysis.root, start.min(end), start.max(end))
     }
 
     fn range(&self, span: Span) -> Range {
@@ -169,9 +226,10 @@ fn semantic_type(kind: SemanticKind) -> u32 {
 }
 
 impl Backend {
-    pub fn new(client: Client) -> Self {
+    pub fn new(client: Client, shut_down: Arc<AtomicBool>) -> Self {
         Backend {
             client,
+            shut_down,
             state: Mutex::new(State {
                 encoding: Encoding::Utf16,
                 inlay: InlayChoice {
@@ -179,6 +237,7 @@ impl Backend {
                     values: true,
                 },
                 preprocess: EditorPreprocess::default(),
+                workspace: Vec::new(),
                 documents: HashMap::new(),
                 sent_tokens: HashMap::new(),
                 next_result_id: 0,
@@ -205,9 +264,17 @@ impl Backend {
 
     /// Answers a message the transport guard could not pass on.
     pub async fn invalid_message(&self, params: serde_json::Value) -> Result<serde_json::Value> {
-        let mut error = jsonrpc::Error::parse_error();
+        let (mut error, what) = match params["kind"].as_str() {
+            Some(crate::transport::INVALID_REQUEST) => {
+                (jsonrpc::Error::invalid_request(), "invalid request")
+            }
+            Some(crate::transport::METHOD_NOT_FOUND) => {
+                (jsonrpc::Error::method_not_found(), "method not found")
+            }
+            _ => (jsonrpc::Error::parse_error(), "parse error"),
+        };
         if let Some(problem) = params["problem"].as_str() {
-            error.message = format!("parse error: {problem}").into();
+            error.message = format!("{what}: {problem}").into();
         }
         Err(error)
     }
@@ -222,22 +289,25 @@ impl Backend {
     /// current text: formatting must never apply to text the user has
     /// changed since the last analysis.
     fn format_document(&self, uri: &Uri, range: Option<Range>) -> Result<Option<Vec<TextEdit>>> {
-        let (text, encoding) = {
+        let path = uri.to_file_path().map(|p| p.into_owned());
+        let (text, encoding, policy) = {
             let state = self.state();
             let Some(document) = state.documents.get(uri) else {
                 return Ok(None);
             };
-            (document.text.clone(), state.encoding)
+            let policy = state
+                .preprocess
+                .read_policy(&state.workspace, path.as_deref());
+            (document.text.clone(), state.encoding, policy)
         };
         guarded("formatting", || {
-            let path = uri.to_file_path().map(|p| p.into_owned());
             let config = project_config(path.as_deref());
             let options = raykit_fmt::FormatOptions::from_config(&config.config.format);
             let errors = raykit_fmt::syntax_error_offsets(
                 &text,
                 path.as_deref(),
                 &analysis_options(&config).preprocess,
-                &DiskLoader,
+                &ConfinedLoader(&policy),
             );
             let file = raykit_span::SourceFile::from_text("formatted", None, text.as_str());
             let edit = match range {
@@ -251,6 +321,7 @@ impl Backend {
                 Some(range) => {
                     let start = convert::offset(&file, range.start, encoding) as usize;
                     let end = convert::offset(&file, range.end, encoding) as usize;
+                    let (start, end) = (start.min(end), start.max(end));
                     raykit_fmt::format_range(&text, &errors, start..end, &options)
                 }
             };
@@ -294,7 +365,7 @@ impl Backend {
     /// only mark it stale, and the next round takes the newest text, so a
     /// burst of typing on a large scene costs one analysis, not one per key.
     async fn analyze_and_publish(&self, uri: Uri) {
-        let Some((mut version, mut text)) = self.start_analysis(&uri) else {
+        let Some((mut revision, mut version, mut text)) = self.start_analysis(&uri) else {
             return;
         };
         loop {
@@ -303,13 +374,16 @@ impl Backend {
                 .as_ref()
                 .map(|path| path.display().to_string())
                 .unwrap_or_else(|| uri.as_str().to_owned());
-            let (editor, stale) = {
+            let (editor, policy, stale) = {
                 let mut state = self.state();
                 let stale = Arc::new(AtomicBool::new(false));
                 if let Some(document) = state.documents.get_mut(&uri) {
                     document.running = Some(stale.clone());
                 }
-                (state.preprocess.clone(), stale)
+                let policy = state
+                    .preprocess
+                    .read_policy(&state.workspace, path.as_deref());
+                (state.preprocess.clone(), policy, stale)
             };
             let finished = tokio::task::spawn_blocking(move || {
                 let config = project_config(path.as_deref());
@@ -327,14 +401,19 @@ impl Backend {
                     path,
                     text.into_bytes(),
                     &options,
-                    &DiskLoader,
+                    &ConfinedLoader(&policy),
                     &cancelled,
                 )?;
                 // A broken [lint] table is the CLI's to report; the editor
                 // goes on with the default rules.
                 let settings = raykit_lint::LintSettings::from_config(&config).unwrap_or_default();
                 let findings = raykit_lint::lint(&analysis, &settings);
-                Some(Analysed { analysis, findings })
+                Some(Analysed {
+                    analysis,
+                    findings,
+                    policy,
+                    include_dirs: options.preprocess.include_dirs,
+                })
             })
             .await;
             match finished {
@@ -346,8 +425,8 @@ impl Backend {
                     self.client.log_message(MessageType::ERROR, message).await;
                 }
             }
-            match self.next_round(&uri, version) {
-                Some((newer, newer_text)) => (version, text) = (newer, newer_text),
+            match self.next_round(&uri, revision) {
+                Some(newer) => (revision, version, text) = newer,
                 None => return,
             }
         }
@@ -361,26 +440,27 @@ impl Backend {
         }
     }
 
-    /// The document's version and text, unless an analysis of it runs.
-    fn start_analysis(&self, uri: &Uri) -> Option<(i32, String)> {
+    /// The document's revision, version and text, unless an analysis of
+    /// it runs.
+    fn start_analysis(&self, uri: &Uri) -> Option<(u64, i32, String)> {
         let mut state = self.state();
         let document = state.documents.get_mut(uri)?;
         if document.analysing {
             return None;
         }
         document.analysing = true;
-        Some((document.version, document.text.clone()))
+        Some((document.revision, document.version, document.text.clone()))
     }
 
-    /// After analysing `version`: the newer text to analyse, if any.
-    fn next_round(&self, uri: &Uri, version: i32) -> Option<(i32, String)> {
+    /// After analysing `revision`: the newer text to analyse, if any.
+    fn next_round(&self, uri: &Uri, revision: u64) -> Option<(u64, i32, String)> {
         let mut state = self.state();
         let document = state.documents.get_mut(uri)?;
-        if document.version == version {
+        if document.revision == revision {
             document.analysing = false;
             return None;
         }
-        Some((document.version, document.text.clone()))
+        Some((document.revision, document.version, document.text.clone()))
     }
 
     async fn publish(&self, uri: &Uri, version: i32, analysis: Arc<Analysed>) {
@@ -456,10 +536,18 @@ fn preview(
         .path
         .as_ref()
         .and_then(|p| p.parent().map(Path::to_path_buf));
+    let search_dirs: Vec<PathBuf> = folder
+        .into_iter()
+        .chain(analysed.include_dirs.iter().cloned())
+        .collect();
+    let refused = confine::refused_data_files(scene, &search_dirs, &analysed.policy);
+    if !refused.is_empty() {
+        return Ok(serde_json::json!({ "png": null, "errors": refused }));
+    }
     let options = raykit_render::RenderOptions {
         size: Some([width, height]),
         preview: true,
-        resources: raykit_render::Resources::new(folder.into_iter().collect()),
+        resources: raykit_render::Resources::new(search_dirs),
         cancel,
         ..raykit_render::RenderOptions::default()
     };
@@ -514,6 +602,26 @@ fn apply_change(text: &mut String, change: TextDocumentContentChangeEvent, encod
     let (start, end) = (offset(range.start), offset(range.end));
     let (start, end) = (start.min(end), start.max(end));
     text.replace_range(start..end, &change.text);
+}
+
+fn folder_paths(folders: &[WorkspaceFolder]) -> impl Iterator<Item = PathBuf> + '_ {
+    folders
+        .iter()
+        .filter_map(|folder| Some(folder.uri.to_file_path()?.into_owned()))
+}
+
+/// The workspace folders, else the root URI (or path) of older clients.
+fn workspace_folders(params: &InitializeParams) -> Vec<PathBuf> {
+    if let Some(folders) = &params.workspace_folders {
+        return folder_paths(folders).collect();
+    }
+    #[allow(deprecated, reason = "older clients send only the root")]
+    let root = params
+        .root_uri
+        .as_ref()
+        .and_then(|uri| Some(uri.to_file_path()?.into_owned()))
+        .or_else(|| params.root_path.as_ref().map(PathBuf::from));
+    root.into_iter().collect()
 }
 
 fn negotiate_encoding(params: &InitializeParams) -> Encoding {
@@ -670,6 +778,7 @@ impl LanguageServer for Backend {
         {
             let mut state = self.state();
             state.encoding = encoding;
+            state.workspace = workspace_folders(&params);
             if let Some(options) = &params.initialization_options {
                 state.inlay.update(options);
                 state.preprocess.update(options);
@@ -724,6 +833,13 @@ impl LanguageServer for Backend {
                     },
                 )),
                 workspace_symbol_provider: Some(OneOf::Left(true)),
+                workspace: Some(WorkspaceServerCapabilities {
+                    workspace_folders: Some(WorkspaceFoldersServerCapabilities {
+                        supported: Some(true),
+                        change_notifications: Some(OneOf::Left(true)),
+                    }),
+                    file_operations: None,
+                }),
                 document_formatting_provider: Some(OneOf::Left(true)),
                 document_range_formatting_provider: Some(OneOf::Left(true)),
                 execute_command_provider: Some(ExecuteCommandOptions {
@@ -749,22 +865,35 @@ impl LanguageServer for Backend {
     }
 
     async fn shutdown(&self) -> Result<()> {
+        self.shut_down.store(true, Ordering::Relaxed);
         Ok(())
     }
 
     async fn did_open(&self, params: DidOpenTextDocumentParams) {
         let document = params.text_document;
-        self.state().documents.insert(
-            document.uri.clone(),
-            Document {
-                text: document.text,
-                version: document.version,
-                analysis: None,
-                analysing: false,
-                running: None,
-                preview: None,
-            },
-        );
+        {
+            let mut state = self.state();
+            // Opened twice: the new text replaces the old as an edit would,
+            // so that an analysis of the old text cannot publish last.
+            match state.documents.get_mut(&document.uri) {
+                Some(open) => {
+                    open.text = document.text;
+                    open.text_changed(document.version);
+                }
+                None => {
+                    let opened = Document {
+                        text: document.text,
+                        version: document.version,
+                        revision: 0,
+                        analysis: None,
+                        analysing: false,
+                        running: None,
+                        preview: None,
+                    };
+                    state.documents.insert(document.uri.clone(), opened);
+                }
+            }
+        }
         self.analyze_and_publish(document.uri).await;
     }
 
@@ -779,13 +908,7 @@ impl LanguageServer for Backend {
             for change in params.content_changes {
                 apply_change(&mut document.text, change, encoding);
             }
-            document.version = params.text_document.version;
-            if let Some(render) = document.preview.take() {
-                render.cancel();
-            }
-            if let Some(stale) = &document.running {
-                stale.store(true, Ordering::Relaxed);
-            }
+            document.text_changed(params.text_document.version);
         }
         self.analyze_and_publish(uri).await;
     }
@@ -795,6 +918,16 @@ impl LanguageServer for Backend {
             let mut state = self.state();
             state.inlay.update(&params.settings["raykit"]);
             state.preprocess.update(&params.settings["raykit"]);
+        }
+        self.reanalyze_all().await;
+    }
+
+    async fn did_change_workspace_folders(&self, params: DidChangeWorkspaceFoldersParams) {
+        {
+            let mut state = self.state();
+            let removed: Vec<PathBuf> = folder_paths(&params.event.removed).collect();
+            state.workspace.retain(|folder| !removed.contains(folder));
+            state.workspace.extend(folder_paths(&params.event.added));
         }
         self.reanalyze_all().await;
     }
@@ -975,11 +1108,7 @@ impl LanguageServer for Backend {
                 return Ok(None);
             };
             let root = snapshot.analysis.root;
-            let span = Span::new(
-                root,
-                snapshot.root_offset(params.range.start),
-                snapshot.root_offset(params.range.end),
-            );
+            let span = snapshot.root_span(params.range);
             let file = snapshot.analysis.db.get(root);
             let choice = self.state().inlay;
             let hints = raykit_ide::inlay_hints(&snapshot.analysis, root, span)
@@ -1171,12 +1300,7 @@ impl LanguageServer for Backend {
             let Some(snapshot) = self.snapshot(&uri) else {
                 return Ok(None);
             };
-            let root = snapshot.analysis.root;
-            let range = Span::new(
-                root,
-                snapshot.root_offset(params.range.start),
-                snapshot.root_offset(params.range.end),
-            );
+            let range = snapshot.root_span(params.range);
             let findings = &snapshot.analysis.findings;
             let wants = |kind: &CodeActionKind| {
                 params.context.only.as_ref().is_none_or(|only| {
@@ -1289,6 +1413,7 @@ impl LanguageServer for Backend {
             }
             (analysis, cancel)
         };
+        let _cancel_when_dropped = CancelOnDrop(cancel.clone());
         let rendered = tokio::task::spawn_blocking(move || preview(&analysis, &size, cancel)).await;
         match rendered {
             Ok(Ok(answer)) => Ok(Some(answer)),

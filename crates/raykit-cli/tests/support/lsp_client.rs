@@ -3,7 +3,8 @@
 //! integration tests and the latency benchmark.
 
 use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::path::Path;
+use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
 use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
@@ -46,9 +47,18 @@ impl Server {
     }
 
     pub fn start_with(env: &[(&str, &str)]) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_raykit"))
+        Self::spawn(Command::new(env!("CARGO_BIN_EXE_raykit")).envs(env.iter().copied()))
+    }
+
+    /// A server whose working directory is `dir`, so that anything it
+    /// resolved against its own directory would land there.
+    pub fn start_in(dir: &Path) -> Server {
+        Self::spawn(Command::new(env!("CARGO_BIN_EXE_raykit")).current_dir(dir))
+    }
+
+    fn spawn(command: &mut Command) -> Server {
+        let mut child = command
             .arg("lsp")
-            .envs(env.iter().copied())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -91,6 +101,18 @@ impl Server {
         }
     }
 
+    /// The next message, or `None` when none comes within `wait`.
+    pub fn next_within(&mut self, wait: Duration) -> Option<Value> {
+        self.messages.recv_timeout(wait).ok()
+    }
+
+    /// Closes the server's standard input, as a client that goes away
+    /// does, and leaves the process to be waited for.
+    pub fn close_input(self) -> Child {
+        drop(self.stdin);
+        self.child
+    }
+
     pub fn request(&mut self, method: &str, params: Value) -> Value {
         let id = self.next_id;
         self.next_id += 1;
@@ -99,6 +121,23 @@ impl Server {
         loop {
             let message = self.next(deadline);
             if message["id"] == json!(id) && message.get("method").is_none() {
+                return message;
+            }
+            self.pending.push(message);
+        }
+    }
+
+    /// The response to request `id` (sent by hand with [`Server::send`]),
+    /// whether it came already or is still to come.
+    pub fn response(&mut self, id: &Value) -> Value {
+        let is_it = |message: &Value| message["id"] == *id && message.get("method").is_none();
+        if let Some(i) = self.pending.iter().position(is_it) {
+            return self.pending.remove(i);
+        }
+        let deadline = Instant::now() + PATIENCE;
+        loop {
+            let message = self.next(deadline);
+            if is_it(&message) {
                 return message;
             }
             self.pending.push(message);
@@ -131,10 +170,14 @@ impl Server {
     }
 
     pub fn initialize(&mut self, encodings: &[&str]) -> Value {
-        let response = self.request(
-            "initialize",
+        self.initialize_with(
             json!({"processId": null, "rootUri": null, "capabilities": {"general": {"positionEncodings": encodings}}}),
-        );
+        )
+    }
+
+    /// `initialize` with the given parameters, then `initialized`.
+    pub fn initialize_with(&mut self, params: Value) -> Value {
+        let response = self.request("initialize", params);
         self.notify("initialized", json!({}));
         response
     }
@@ -177,4 +220,29 @@ impl Server {
 
 pub fn position(line: u32, character: u32) -> Value {
     json!({"line": line, "character": character})
+}
+
+/// How `child` ended, if it did within `within`; a process still running
+/// then is killed, so that a failing test leaves none behind.
+pub fn exit_within(child: &mut Child, within: Duration) -> Option<ExitStatus> {
+    let deadline = Instant::now() + within;
+    while Instant::now() < deadline {
+        if let Some(status) = child.try_wait().unwrap() {
+            return Some(status);
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+/// The resident memory of process `pid` in KiB (`VmRSS`, or `VmHWM` for
+/// its peak), from /proc; `None` where there is no /proc.
+pub fn memory_kib(pid: u32, field: &str) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    status
+        .lines()
+        .find_map(|line| line.strip_prefix(field)?.strip_prefix(':'))
+        .and_then(|kb| kb.trim().trim_end_matches("kB").trim().parse().ok())
 }
