@@ -11,7 +11,7 @@ mod lsp_client;
 
 use std::time::{Duration, Instant};
 
-use lsp_client::{position, Server};
+use lsp_client::{memory_kib, position, Server};
 use serde_json::json;
 
 const URI: &str = "file:///tmp/raykit-bench/scene.ray";
@@ -45,16 +45,6 @@ fn timed(
             start.elapsed()
         })
         .collect()
-}
-
-fn peak_memory_mb(server: &Server) -> f64 {
-    let status =
-        std::fs::read_to_string(format!("/proc/{}/status", server.child.id())).unwrap_or_default();
-    status
-        .lines()
-        .find_map(|line| line.strip_prefix("VmHWM:"))
-        .and_then(|kb| kb.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
-        .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
 fn main() {
@@ -147,7 +137,7 @@ fn main() {
         "\nOn the {:.1} MB generated scene: first diagnostics after {:.0} ms; peak server memory {:.0} MB.\n",
         large.len() as f64 / 1e6,
         first.as_secs_f64() * 1e3,
-        peak_memory_mb(&server)
+        memory_kib(server.child.id(), "VmHWM").map_or(f64::NAN, |kib| kib as f64 / 1024.0)
     );
     println!("| request | p50 | p95 |\n| --- | --- | --- |");
     report("hover while analysing", hovers);

@@ -11,6 +11,12 @@
     reason = "shared with the other tests and the benchmarks, which use other parts"
 )]
 mod lsp_client;
+#[path = "support/soak.rs"]
+#[allow(
+    dead_code,
+    reason = "shared with the soak benchmark, which reports more of it"
+)]
+mod soak;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -960,5 +966,27 @@ fn a_whole_session_writes_no_file() {
         snapshot(workspace.root.path()),
         before,
         "files changed or appeared"
+    );
+}
+
+/// How long the soak below runs, in seconds: `RAYKIT_LSP_SOAK_SECONDS`, 60
+/// by default (`cargo bench -p raykit-cli --bench lsp_soak` runs ten
+/// minutes and prints the figures).
+const SOAK_SECONDS: &str = "RAYKIT_LSP_SOAK_SECONDS";
+
+#[test]
+fn memory_stays_on_its_plateau_under_random_edits() {
+    let seconds = std::env::var(SOAK_SECONDS)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60);
+    let run = soak::soak(3_000, Duration::from_secs(seconds), Duration::from_secs(1));
+    assert!(run.rss_kib.len() >= 9, "too few samples: {:?}", run.rss_kib);
+    assert!(run.edits > 0 && run.requests > 0);
+    let (first, last) = run.first_and_last_third_max();
+    assert!(
+        last * 2 <= first * 3,
+        "resident memory grew: the first third peaked at {first} KiB, the last at {last} KiB: {:?}",
+        run.rss_kib
     );
 }
