@@ -818,6 +818,25 @@ fn includes_outside_the_workspace_are_refused_until_allowed() {
         errors_mentioning(&confined, "outside the workspace").len(),
         3
     );
+    // A workspace folder the client adds is inside, and one it removes is
+    // no longer.
+    let folders =
+        |folder: &Path| json!([{"uri": format!("file://{}", folder.display()), "name": "other"}]);
+    for (added, removed, refusals) in [
+        (folders(&outside), json!([]), 0),
+        (json!([]), folders(&outside), 3),
+    ] {
+        server.notify(
+            "workspace/didChangeWorkspaceFolders",
+            json!({"event": {"added": added, "removed": removed}}),
+        );
+        let diagnostics = server.diagnostics(&uri, 1);
+        assert_eq!(
+            errors_mentioning(&diagnostics, "outside the workspace").len(),
+            refusals,
+            "{diagnostics:?}"
+        );
+    }
     server.stop();
 }
 

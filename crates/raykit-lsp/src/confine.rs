@@ -51,7 +51,7 @@ impl ReadPolicy {
     /// resolved at all.
     pub fn check(&self, path: &Path) -> io::Result<PathBuf> {
         let real = std::fs::canonicalize(path)?;
-        if self.anywhere || self.allowed.iter().any(|folder| real.starts_with(folder)) {
+        if self.allows(&real) {
             return Ok(real);
         }
         let resolved = if real == path {
@@ -69,6 +69,33 @@ impl ReadPolicy {
             ),
         ))
     }
+
+    fn allows(&self, real: &Path) -> bool {
+        self.anywhere || self.allowed.iter().any(|folder| real.starts_with(folder))
+    }
+
+    /// Reads the file at `path` if the policy allows it. A link could be
+    /// swapped in between the check and the opening, so on Linux the file
+    /// actually opened is asked of the kernel and checked again.
+    fn read(&self, path: &Path) -> io::Result<Vec<u8>> {
+        use std::io::Read as _;
+        let real = self.check(path)?;
+        let mut file = std::fs::File::open(&real)?;
+        #[cfg(target_os = "linux")]
+        {
+            use std::os::fd::AsRawFd as _;
+            let opened = std::fs::read_link(format!("/proc/self/fd/{}", file.as_raw_fd()))?;
+            if !self.allows(&opened) {
+                return Err(io::Error::new(
+                    io::ErrorKind::PermissionDenied,
+                    format!("it changed to {} while it was opened", opened.display()),
+                ));
+            }
+        }
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes)?;
+        Ok(bytes)
+    }
 }
 
 /// The preprocessor's loader, reading only what the policy allows.
@@ -76,8 +103,7 @@ pub struct ConfinedLoader<'a>(pub &'a ReadPolicy);
 
 impl FileLoader for ConfinedLoader<'_> {
     fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
-        // Read the checked real path, not the link that led there.
-        std::fs::read(self.0.check(path)?)
+        self.0.read(path)
     }
 
     fn file_size(&self, path: &Path) -> Option<u64> {
@@ -162,6 +188,13 @@ mod tests {
         let document = inside.path().join("scene.ray");
         let policy = ReadPolicy::new([], Some(&document), false);
         assert!(policy.check(&inside.path().join("part.ray")).is_ok());
+        let part = ConfinedLoader(&policy).load(&inside.path().join("part.ray"));
+        assert_eq!(part.unwrap(), b"sphere 1 0 0 0\n");
+        let through_link = ConfinedLoader(&policy).load(&inside.path().join("link.ray"));
+        assert_eq!(
+            through_link.unwrap_err().kind(),
+            io::ErrorKind::PermissionDenied
+        );
         let refused = policy.check(&inside.path().join("link.ray")).unwrap_err();
         assert_eq!(refused.kind(), io::ErrorKind::PermissionDenied);
         assert!(refused.to_string().contains("resolves to"), "{refused}");
