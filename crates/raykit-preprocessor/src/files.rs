@@ -312,7 +312,7 @@ impl Preprocessor<'_> {
             if let Some(size) = self.loader.file_size(&path).filter(|&size| size > limit) {
                 return Lookup::TooLarge { path, size };
             }
-            match self.loader.load(&path) {
+            match self.loader.load_at_most(&path, limit) {
                 Ok(bytes) if bytes.len() as u64 > limit => {
                     return Lookup::TooLarge {
                         path,

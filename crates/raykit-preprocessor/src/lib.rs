@@ -29,7 +29,7 @@ mod files;
 mod macros;
 mod scan;
 
-use std::io;
+use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -163,6 +163,14 @@ impl Preprocessed {
 pub trait FileLoader {
     fn load(&self, path: &Path) -> io::Result<Vec<u8>>;
 
+    /// As [`FileLoader::load`], reading no more than `limit + 1` bytes:
+    /// enough to tell that a file is over the limit without reading it
+    /// whole, for a file whose size cannot be known first (one that grows
+    /// while it is read).
+    fn load_at_most(&self, path: &Path, _limit: u64) -> io::Result<Vec<u8>> {
+        self.load(path)
+    }
+
     /// The file's size if it can be known without reading it, so that an
     /// oversized file is refused before it is read.
     fn file_size(&self, _path: &Path) -> Option<u64> {
@@ -176,7 +184,32 @@ pub struct DiskLoader;
 
 impl FileLoader for DiskLoader {
     fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
-        std::fs::read(path)
+        self.load_at_most(path, u64::MAX)
+    }
+
+    /// Reads only regular files: a device such as `/dev/zero` or
+    /// `/dev/stdin`, a pipe or a folder would never end, block or fail
+    /// late, and is refused before it is opened (a pipe's `open` itself
+    /// waits for a writer).
+    fn load_at_most(&self, path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+        let not_regular = || {
+            io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "it is not a regular file (a device, a pipe or a folder)",
+            )
+        };
+        if !std::fs::metadata(path)?.is_file() {
+            return Err(not_regular());
+        }
+        let file = std::fs::File::open(path)?;
+        let metadata = file.metadata()?;
+        if !metadata.is_file() {
+            return Err(not_regular());
+        }
+        // The size is only a hint (a sparse file may claim terabytes).
+        let mut bytes = Vec::with_capacity(metadata.len().min(limit).min(1 << 26) as usize);
+        file.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
+        Ok(bytes)
     }
 
     fn file_size(&self, path: &Path) -> Option<u64> {

@@ -415,3 +415,52 @@ fn a_header_included_twice_is_read_once() {
     assert_eq!(run.db.len(), 2);
     assert_eq!(run.pre.includes[0].resolved, run.pre.includes[1].resolved);
 }
+
+/// A device, a pipe or a folder would never end, block or fail late:
+/// `#include "/dev/zero"` read on until memory ran out.
+#[test]
+fn only_regular_files_are_included() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe.ray");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    let root = write(
+        dir.path(),
+        "scene.ray",
+        &format!(
+            "#include \"/dev/zero\"\n#include \"{}\"\n#include \"{}\"\nsphere 1 0 0 0\n",
+            fifo.display(),
+            dir.path().display()
+        ),
+    );
+    let run = run_disk(&root, &Options::default());
+    assert_eq!(
+        run.error_codes(),
+        [
+            "include-unreadable",
+            "include-unreadable",
+            "include-unreadable"
+        ]
+    );
+    for diagnostic in &run.pre.diagnostics {
+        assert!(
+            diagnostic.message.contains("it is not a regular file"),
+            "{diagnostic:?}"
+        );
+    }
+    assert_eq!(run.text(), "sphere 1 0 0 0");
+}
+
+/// A file that grows past the limit while it is read is cut off one byte
+/// past it, so the refusal holds without reading it whole.
+#[test]
+fn the_disk_loader_reads_one_byte_past_the_limit() {
+    use raykit_preprocessor::FileLoader;
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "big.ray", &"x".repeat(1000));
+    assert_eq!(DiskLoader.load_at_most(&path, 10).unwrap().len(), 11);
+    assert_eq!(DiskLoader.load(&path).unwrap().len(), 1000);
+}
