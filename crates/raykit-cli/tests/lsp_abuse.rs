@@ -1009,3 +1009,27 @@ fn memory_stays_on_its_plateau_under_random_edits() {
         run.rss_kib
     );
 }
+
+#[test]
+fn requests_are_answered_while_many_documents_are_analysed() {
+    let mut server = opened();
+    // More large documents than the protocol library runs handlers at
+    // once (four): their analyses must not hold the requests back.
+    let large = raykit_scenegen::spheres(40_000);
+    let uris: Vec<String> = (0..6)
+        .map(|i| format!("file:///tmp/raykit-lsp-abuse/large-{i}.ray"))
+        .collect();
+    for uri in &uris {
+        server.open(uri, &large);
+    }
+    assert_hover_works(&mut server, URI, 1);
+    let published_first = server.pending.iter().any(|m| {
+        m["method"] == "textDocument/publishDiagnostics"
+            && uris.iter().any(|uri| m["params"]["uri"] == uri.as_str())
+    });
+    assert!(!published_first, "the hover waited for an analysis");
+    for uri in &uris {
+        server.diagnostics(uri, 1);
+    }
+    server.stop();
+}

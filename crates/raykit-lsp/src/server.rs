@@ -161,10 +161,23 @@ struct State {
 }
 
 pub struct Backend {
+    shared: Arc<Shared>,
+}
+
+/// What the handlers and the analyses they start in the background share.
+pub struct Shared {
     client: Client,
     state: Mutex<State>,
     /// Set by `shutdown`: the process's exit status depends on it.
     shut_down: Arc<AtomicBool>,
+}
+
+impl std::ops::Deref for Backend {
+    type Target = Shared;
+
+    fn deref(&self) -> &Shared {
+        &self.shared
+    }
 }
 
 /// An analysis and how positions are counted, for answering one request.
@@ -227,7 +240,7 @@ fn semantic_type(kind: SemanticKind) -> u32 {
 
 impl Backend {
     pub fn new(client: Client, shut_down: Arc<AtomicBool>) -> Self {
-        Backend {
+        let shared = Arc::new(Shared {
             client,
             shut_down,
             state: Mutex::new(State {
@@ -242,15 +255,24 @@ impl Backend {
                 sent_tokens: HashMap::new(),
                 next_result_id: 0,
             }),
-        }
+        });
+        Backend { shared }
     }
 
-    /// A poisoned lock means a handler panicked mid-update; the documents
-    /// are still whole strings, so go on with them.
-    fn state(&self) -> MutexGuard<'_, State> {
-        self.state
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    /// Analyses the document in a task of its own. A notification's
+    /// handler must not wait for that: the protocol library runs only a
+    /// few handlers at once, and requests would queue behind analyses.
+    fn analyze_in_background(&self, uri: Uri) {
+        let shared = self.shared.clone();
+        tokio::spawn(async move { shared.analyze_and_publish(uri).await });
+    }
+
+    /// Analyses every open document again, for a change outside them.
+    fn reanalyze_all(&self) {
+        let open: Vec<Uri> = self.state().documents.keys().cloned().collect();
+        for uri in open {
+            self.analyze_in_background(uri);
+        }
     }
 
     /// `raykit/ruleExplanation` with `{name}` (a rule's name or code): the
@@ -283,6 +305,16 @@ impl Backend {
         guarded("raykit/panicForTesting", || {
             panic!("a fault injected by a test")
         })
+    }
+}
+
+impl Shared {
+    /// A poisoned lock means a handler panicked mid-update; the documents
+    /// are still whole strings, so go on with them.
+    fn state(&self) -> MutexGuard<'_, State> {
+        self.state
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
     /// The edits that format a document (or the items in `range`), from its
@@ -429,14 +461,6 @@ impl Backend {
                 Some(newer) => (revision, version, text) = newer,
                 None => return,
             }
-        }
-    }
-
-    /// Analyses every open document again, for a change outside them.
-    async fn reanalyze_all(&self) {
-        let open: Vec<Uri> = self.state().documents.keys().cloned().collect();
-        for uri in open {
-            self.analyze_and_publish(uri).await;
         }
     }
 
@@ -894,7 +918,7 @@ impl LanguageServer for Backend {
                 }
             }
         }
-        self.analyze_and_publish(document.uri).await;
+        self.analyze_in_background(document.uri);
     }
 
     async fn did_change(&self, params: DidChangeTextDocumentParams) {
@@ -910,7 +934,7 @@ impl LanguageServer for Backend {
             }
             document.text_changed(params.text_document.version);
         }
-        self.analyze_and_publish(uri).await;
+        self.analyze_in_background(uri);
     }
 
     async fn did_change_configuration(&self, params: DidChangeConfigurationParams) {
@@ -919,7 +943,7 @@ impl LanguageServer for Backend {
             state.inlay.update(&params.settings["raykit"]);
             state.preprocess.update(&params.settings["raykit"]);
         }
-        self.reanalyze_all().await;
+        self.reanalyze_all();
     }
 
     async fn did_change_workspace_folders(&self, params: DidChangeWorkspaceFoldersParams) {
@@ -929,12 +953,12 @@ impl LanguageServer for Backend {
             state.workspace.retain(|folder| !removed.contains(folder));
             state.workspace.extend(folder_paths(&params.event.added));
         }
-        self.reanalyze_all().await;
+        self.reanalyze_all();
     }
 
     /// A `raykit.toml` (or an included file) changed on disk.
     async fn did_change_watched_files(&self, _params: DidChangeWatchedFilesParams) {
-        self.reanalyze_all().await;
+        self.reanalyze_all();
     }
 
     async fn did_close(&self, params: DidCloseTextDocumentParams) {
