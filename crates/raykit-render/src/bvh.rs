@@ -108,7 +108,7 @@ impl Bvh {
         if self.nodes.is_empty() {
             return;
         }
-        let inverse = ray.direction.recip();
+        let inverse = ray.inverse_direction;
         let mut limit = t_max;
         let mut stack = [0u32; MAX_DEPTH + 2];
         let mut top = 1;

@@ -12,6 +12,9 @@ pub struct Ray {
     /// Not necessarily of unit length in an object's space: distances along
     /// a transformed ray are then the world's.
     pub direction: DVec3,
+    /// 1 / `direction`, per component: bounding boxes test rays against
+    /// it, many times a ray.
+    pub inverse_direction: DVec3,
     /// Which of the shutter's moments the ray samples, for motion blur
     /// (see [`crate::world::MOTION_SLICES`]).
     pub moment: usize,
@@ -22,6 +25,7 @@ impl Ray {
         Ray {
             origin,
             direction,
+            inverse_direction: direction.recip(),
             moment: 0,
         }
     }
@@ -30,9 +34,8 @@ impl Ray {
     /// at the same moment.
     pub fn spawn(&self, origin: DVec3, direction: DVec3) -> Ray {
         Ray {
-            origin,
-            direction,
             moment: self.moment,
+            ..Ray::new(origin, direction)
         }
     }
 
@@ -42,9 +45,11 @@ impl Ray {
 
     pub fn transformed(&self, matrix: &DAffine3) -> Ray {
         Ray {
-            origin: matrix.transform_point3(self.origin),
-            direction: matrix.transform_vector3(self.direction),
             moment: self.moment,
+            ..Ray::new(
+                matrix.transform_point3(self.origin),
+                matrix.transform_vector3(self.direction),
+            )
         }
     }
 }

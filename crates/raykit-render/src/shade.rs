@@ -12,7 +12,7 @@ use crate::atmosphere::{Atmosphere, FAR_AWAY};
 use crate::ray::{Ray, EPSILON};
 use crate::sampling::Rng;
 use crate::textures::{HitContext, ShadingPoint};
-use crate::world::World;
+use crate::world::{Passage, World};
 
 #[derive(Clone, Copy, Debug)]
 enum Source {
@@ -363,14 +363,16 @@ impl<'w> Tracer<'w> {
     /// The fraction of light that gets along `ray` to a light at
     /// `distance`.
     fn light_through(&self, ray: &Ray, distance: f64) -> DVec3 {
-        // Most shadow rays that hit anything hit something opaque: any
-        // such hit settles it without finding the nearest.
+        // Most shadow rays meet nothing or something opaque: one pass that
+        // needs no nearest hit settles those.
         let opaque = |hit: &crate::world::Hit| {
             let surface = &self.world.materials[hit.material as usize].surface;
             !surface.noshadow && (surface.transp <= 0.0 || !self.transparent_shadows)
         };
-        if self.world.surely_blocked(ray, EPSILON, distance, opaque) {
-            return DVec3::ZERO;
+        match self.world.passage(ray, EPSILON, distance, opaque) {
+            Passage::Blocked => return DVec3::ZERO,
+            Passage::Clear => return DVec3::ONE,
+            Passage::Others => {}
         }
         let mut passed = DVec3::ONE;
         let mut from = EPSILON;

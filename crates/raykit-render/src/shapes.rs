@@ -214,10 +214,14 @@ impl Shape {
         })
     }
 
-    /// The nearest hit with `t` in `(t_min, t_max)`.
-    pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+    /// The nearest hit with `t` in `(t_min, t_max)`. Without `with_uv`
+    /// spheres, cones, cylinders and tori leave `uv` at 0 and spare its
+    /// arc tangents.
+    pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, with_uv: bool) -> Option<ShapeHit> {
         match self {
-            Shape::Sphere { center, radius } => sphere_hit(*center, *radius, ray, t_min, t_max),
+            Shape::Sphere { center, radius } => {
+                sphere_hit(*center, *radius, ray, t_min, t_max, with_uv)
+            }
             Shape::Box { low, high } => box_hit(*low, *high, ray, t_min, t_max),
             Shape::Plane { point, normal } => {
                 let t = plane_t(*point, *normal, ray)?;
@@ -245,8 +249,8 @@ impl Shape {
                     }
                 })
             }
-            Shape::Cone(cone) => cone.hit(ray, t_min, t_max),
-            Shape::Torus(torus) => torus.hit(ray, t_min, t_max),
+            Shape::Cone(cone) => cone.hit(ray, t_min, t_max, with_uv),
+            Shape::Torus(torus) => torus.hit(ray, t_min, t_max, with_uv),
             Shape::Triangle(triangle) => triangle.hit(ray, t_min, t_max),
             Shape::Polygon(polygon) => polygon.hit(ray, t_min, t_max),
             Shape::Blob(blob) => blob.hit(ray, t_min, t_max),
@@ -284,7 +288,14 @@ fn quadratic(a: f64, b: f64, c: f64) -> Option<(f64, f64)> {
     Some((r0.min(r1), r0.max(r1)))
 }
 
-fn sphere_hit(center: DVec3, radius: f64, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+fn sphere_hit(
+    center: DVec3,
+    radius: f64,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    with_uv: bool,
+) -> Option<ShapeHit> {
     let offset = ray.origin - center;
     let a = ray.direction.length_squared();
     let b = 2.0 * offset.dot(ray.direction);
@@ -292,15 +303,19 @@ fn sphere_hit(center: DVec3, radius: f64, ray: &Ray, t_min: f64, t_max: f64) -> 
     let (t0, t1) = quadratic(a, b, c)?;
     let t = [t0, t1].into_iter().find(|t| *t > t_min && *t < t_max)?;
     let normal = (ray.at(t) - center) / radius;
-    let uv = DVec2::new(
-        normal.y.atan2(normal.x) / std::f64::consts::TAU + 0.5,
-        normal.z.clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
-    );
+    let uv = if with_uv {
+        DVec2::new(
+            normal.y.atan2(normal.x) / std::f64::consts::TAU + 0.5,
+            normal.z.clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
+        )
+    } else {
+        DVec2::ZERO
+    };
     Some(ShapeHit { t, normal, uv })
 }
 
 fn box_hit(low: DVec3, high: DVec3, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
-    let inverse = ray.direction.recip();
+    let inverse = ray.inverse_direction;
     let t0 = (low - ray.origin) * inverse;
     let t1 = (high - ray.origin) * inverse;
     let near = t0.min(t1);
@@ -365,7 +380,7 @@ fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64) -> Shape {
 }
 
 impl Cone {
-    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, with_uv: bool) -> Option<ShapeHit> {
         let offset = ray.origin - self.base;
         let along_origin = offset.dot(self.axis);
         let along_direction = ray.direction.dot(self.axis);
@@ -390,12 +405,13 @@ impl Cone {
             }
             let radial = (radial_origin + radial_direction * t).try_normalize()?;
             let normal = (radial - self.axis * k).normalize();
-            let angle = radial.dot(self.across[1]).atan2(radial.dot(self.across[0]));
-            Some(ShapeHit {
-                t,
-                normal,
-                uv: DVec2::new(angle / std::f64::consts::TAU + 0.5, height / self.length),
-            })
+            let uv = if with_uv {
+                let angle = radial.dot(self.across[1]).atan2(radial.dot(self.across[0]));
+                DVec2::new(angle / std::f64::consts::TAU + 0.5, height / self.length)
+            } else {
+                DVec2::ZERO
+            };
+            Some(ShapeHit { t, normal, uv })
         })
     }
 }
@@ -567,7 +583,7 @@ impl Heightfield {
 
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
         let bounds = self.bounds();
-        let inverse = ray.direction.recip();
+        let inverse = ray.inverse_direction;
         let t0 = (bounds.min - ray.origin) * inverse;
         let t1 = (bounds.max - ray.origin) * inverse;
         let enter = t0.min(t1).max_element().max(t_min);
@@ -682,7 +698,7 @@ impl Polygon {
 }
 
 impl Torus {
-    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, with_uv: bool) -> Option<ShapeHit> {
         // In the torus's frame, with the ray's direction normalised so that
         // the quartic's coefficients stay well scaled.
         let scale = ray.direction.length();
@@ -725,17 +741,22 @@ impl Torus {
         let normal = self.across[0] * local_normal.x
             + self.across[1] * local_normal.y
             + self.up * local_normal.z;
-        Some(ShapeHit {
-            t: s / scale,
-            normal,
-            uv: DVec2::new(
+        let uv = if with_uv {
+            DVec2::new(
                 p.y.atan2(p.x) / std::f64::consts::TAU + 0.5,
                 local_normal
                     .z
                     .atan2(DVec3::new(p.x, p.y, 0.0).length() - big)
                     / std::f64::consts::TAU
                     + 0.5,
-            ),
+            )
+        } else {
+            DVec2::ZERO
+        };
+        Some(ShapeHit {
+            t: s / scale,
+            normal,
+            uv,
         })
     }
 }
@@ -893,23 +914,23 @@ fn smallest_root_above(coefficients: &[f64; 5], low: f64, high: f64) -> Option<f
     breaks[count] = high;
     count += 1;
     breaks[..count].sort_by(|a, b| a.total_cmp(b));
-    let mut extremes = [low; 8];
-    let mut extreme_count = 1;
+    // Each monotone piece of the derivative holds at most one extreme of
+    // the quartic, and the quartic is monotone between extremes: walking
+    // the pieces in order, the first stretch between extremes where it
+    // changes sign holds the smallest root, and later extremes are never
+    // needed.
+    let mut from = low;
     for pair in breaks[..count].windows(2) {
         // The derivative's roots only split the search into monotone
         // pieces: they need not be exact.
-        if let Some(x) = bisect(&derivative, pair[0], pair[1], 1e-6, &eval) {
-            extremes[extreme_count] = x;
-            extreme_count += 1;
+        if let Some(extreme) = bisect(&derivative, pair[0], pair[1], 1e-6, &eval) {
+            if let Some(root) = bisect(coefficients, from, extreme, 1e-12, &eval) {
+                return Some(root).filter(|x| *x > low);
+            }
+            from = extreme;
         }
     }
-    extremes[extreme_count] = high;
-    extreme_count += 1;
-    extremes[..extreme_count].sort_by(|a, b| a.total_cmp(b));
-    extremes[..extreme_count]
-        .windows(2)
-        .find_map(|pair| bisect(coefficients, pair[0], pair[1], 1e-12, &eval))
-        .filter(|x| *x > low)
+    bisect(coefficients, from, high, 1e-12, &eval).filter(|x| *x > low)
 }
 
 /// A root of the polynomial `c` in `[a, b]` where it changes sign, by the

@@ -19,7 +19,7 @@ fn ray(origin: [f64; 3], direction: [f64; 3]) -> Ray {
 }
 
 fn assert_hit(shape: &Shape, ray: &Ray, t: f64, normal: [f64; 3]) {
-    let hit = shape.hit(ray, 1e-9, f64::INFINITY).expect("a hit");
+    let hit = shape.hit(ray, 1e-9, f64::INFINITY, true).expect("a hit");
     assert!((hit.t - t).abs() < 1e-9, "t {} not {t}", hit.t);
     assert!(
         (hit.normal - DVec3::from(normal)).length() < 1e-9,
@@ -70,19 +70,26 @@ fn sphere_from_outside_inside_and_grazing() {
         .hit(
             &ray([2.000001, -10.0, 0.0], [0.0, 1.0, 0.0]),
             0.0,
-            f64::INFINITY
+            f64::INFINITY,
+            true
         )
         .is_none());
     assert!(s
         .hit(
             &ray([1.999999, -10.0, 0.0], [0.0, 1.0, 0.0]),
             0.0,
-            f64::INFINITY
+            f64::INFINITY,
+            true
         )
         .is_some());
     // Behind the ray: no hit.
     assert!(s
-        .hit(&ray([0.0, 10.0, 0.0], [0.0, 1.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([0.0, 10.0, 0.0], [0.0, 1.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
 }
 
@@ -111,7 +118,12 @@ fn box_faces_and_inside() {
         [0.0, 1.0, 0.0],
     );
     assert!(b
-        .hit(&ray([-5.0, 1.5, 0.0], [1.0, 0.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([-5.0, 1.5, 0.0], [1.0, 0.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
 }
 
@@ -129,7 +141,12 @@ fn plane_and_disc() {
     );
     // Parallel to the plane: never.
     assert!(p
-        .hit(&ray([0.0, 0.0, 4.0], [1.0, 0.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([0.0, 0.0, 4.0], [1.0, 0.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     let d = shape(Primitive::Disc {
         radius: 1.0,
@@ -143,7 +160,12 @@ fn plane_and_disc() {
         [0.0, 0.0, 1.0],
     );
     assert!(d
-        .hit(&ray([1.5, 0.0, 2.0], [0.0, 0.0, -1.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([1.5, 0.0, 2.0], [0.0, 0.0, -1.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
 }
 
@@ -168,11 +190,21 @@ fn cylinder_is_open_and_cone_slopes() {
     );
     // Down the open axis: no caps.
     assert!(c
-        .hit(&ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     // Above the top.
     assert!(c
-        .hit(&ray([-5.0, 0.0, 2.5], [1.0, 0.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([-5.0, 0.0, 2.5], [1.0, 0.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     // A cone from radius 1 at z=0 to 0 at z=1: at z=0.5 the radius is 0.5,
     // and the normal leans up at 45 degrees.
@@ -213,7 +245,12 @@ fn torus_ring_and_hole() {
     );
     // Through the hole.
     assert!(t
-        .hit(&ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     // From inside the tube.
     assert_hit(
@@ -235,11 +272,21 @@ fn triangles_polygons_and_phong_normals() {
         [0.0, 0.0, 1.0],
     );
     assert!(t
-        .hit(&ray([0.8, 0.8, 1.0], [0.0, 0.0, -1.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([0.8, 0.8, 1.0], [0.0, 0.0, -1.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     // Edge-on: a grazing ray in the triangle's plane misses.
     assert!(t
-        .hit(&ray([-1.0, 0.2, 0.0], [1.0, 0.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([-1.0, 0.2, 0.0], [1.0, 0.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     let phong = shape(Primitive::PhongTriangle(Box::new(
         raykit_scene::objects::PhongTriangle {
@@ -248,7 +295,12 @@ fn triangles_polygons_and_phong_normals() {
         },
     )));
     let hit = phong
-        .hit(&ray([0.5, 0.25, 1.0], [0.0, 0.0, -1.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([0.5, 0.25, 1.0], [0.0, 0.0, -1.0]),
+            0.0,
+            f64::INFINITY,
+            true,
+        )
         .unwrap();
     assert!(
         hit.normal.x > 0.0 && hit.normal.z > 0.0,
@@ -275,7 +327,12 @@ fn triangles_polygons_and_phong_normals() {
         [0.0, 0.0, 1.0],
     );
     assert!(l
-        .hit(&ray([1.5, 1.5, 3.0], [0.0, 0.0, -1.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([1.5, 1.5, 3.0], [0.0, 0.0, -1.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
 }
 
@@ -306,7 +363,12 @@ fn blob_of_one_element_is_a_sphere_where_the_field_meets_the_threshold() {
         [1.0, 0.0, 0.0],
     );
     assert!(b
-        .hit(&ray([1.5, -10.0, 0.0], [0.0, 1.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([1.5, -10.0, 0.0], [0.0, 1.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     // Two elements fuse: between them the field is higher than either's.
     let pair = shape(Primitive::Blob {
@@ -324,7 +386,12 @@ fn blob_of_one_element_is_a_sphere_where_the_field_meets_the_threshold() {
         .into(),
     });
     assert!(pair
-        .hit(&ray([0.0, -10.0, 0.0], [0.0, 1.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([0.0, -10.0, 0.0], [0.0, 1.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_some());
 }
 
@@ -378,10 +445,20 @@ fn heightfields_are_read_and_hit_per_cell() {
     );
     // A grazing ray across the field, above it, then one that dives in.
     assert!(s
-        .hit(&ray([-1.0, 0.5, 1.01], [1.0, 0.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([-1.0, 0.5, 1.01], [1.0, 0.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true
+        )
         .is_none());
     let hit = s
-        .hit(&ray([-1.0, 0.5, 0.5], [1.0, 0.0, 0.0]), 0.0, f64::INFINITY)
+        .hit(
+            &ray([-1.0, 0.5, 0.5], [1.0, 0.0, 0.0]),
+            0.0,
+            f64::INFINITY,
+            true,
+        )
         .unwrap();
     assert!((hit.t - 1.5).abs() < 1e-9, "{}", hit.t);
     assert!(crate::shapes::Heightfield::parse(&bytes[..20]).is_err());
@@ -492,6 +569,33 @@ fn every_light_kind_lights_a_facing_wall() {
     assert!(dark[0] < 0.01, "{dark:?}");
     let behind = centre(&format!("{wall}light 1 point 0 5 0"));
     assert!(behind[0] < 0.01, "{behind:?}");
+}
+
+#[test]
+fn one_pass_tells_a_clear_way_from_a_blocked_one() {
+    use crate::world::Passage;
+    let world = world(
+        "surface o diffuse 1 1 1\nsurface g transp 0.5 body 1 1 1\nsphere o 1 0 5 0\nsphere g 1 5 5 0",
+    );
+    let opaque =
+        |hit: &crate::world::Hit| world.materials[hit.material as usize].surface.transp <= 0.0;
+    let towards = |x: f64| ray([x, 0.0, 0.0], [0.0, 1.0, 0.0]);
+    assert_eq!(
+        world.passage(&towards(0.0), 1e-5, 10.0, opaque),
+        Passage::Blocked
+    );
+    assert_eq!(
+        world.passage(&towards(0.0), 1e-5, 3.0, opaque),
+        Passage::Clear
+    );
+    assert_eq!(
+        world.passage(&towards(-5.0), 1e-5, 10.0, opaque),
+        Passage::Clear
+    );
+    assert_eq!(
+        world.passage(&towards(5.0), 1e-5, 10.0, opaque),
+        Passage::Others
+    );
 }
 
 #[test]

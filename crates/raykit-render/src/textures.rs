@@ -296,6 +296,16 @@ impl TextureUse {
         placed
     }
 
+    /// Whether the texture reads the primitive's own uv coordinates.
+    pub fn maps_by_uv(&self) -> bool {
+        use raykit_parser::ast::MappingKind;
+        match &self.pattern {
+            Pattern::Stripe { mapping, .. } => mapping.kind == MappingKind::Uv,
+            Pattern::Image { texture, .. } => texture.mapping.kind == MappingKind::Uv,
+            _ => false,
+        }
+    }
+
     /// Changes `point` for a hit at `world`.
     pub fn apply(&self, world: DVec3, hit: &mut HitContext<'_>, point: &mut ShadingPoint) {
         let p = self.texture_from_world.transform_point3(world);

@@ -43,6 +43,8 @@ pub struct Leaf {
     pub bounds: Option<Aabb>,
     pub placement: Option<Box<Placement>>,
     pub material: u32,
+    /// Whether a texture of the material maps by the primitive's uv.
+    pub with_uv: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -81,7 +83,8 @@ pub struct Csg {
 #[derive(Clone, Copy, Debug)]
 pub struct Hit {
     pub t: f64,
-    /// Outward, unit length.
+    /// Outward; of unit length only from [`World::hit`] (an object's own
+    /// hits are normalised once, for the nearest).
     pub normal: DVec3,
     pub uv: DVec2,
     pub material: u32,
@@ -123,7 +126,7 @@ impl Object {
 fn may_hit(bounds: &Option<Aabb>, ray: &Ray, t_min: f64, t_max: f64) -> bool {
     bounds
         .as_ref()
-        .is_none_or(|b| b.hit(ray.origin, ray.direction.recip(), t_min, t_max))
+        .is_none_or(|b| b.hit(ray.origin, ray.inverse_direction, t_min, t_max))
 }
 
 impl Csg {
@@ -158,14 +161,11 @@ impl Leaf {
         let (hit, normal) = match placement {
             Some(placement) => {
                 let local = ray.transformed(&placement.object_from_world);
-                let hit = self.shape.hit(&local, t_min, t_max)?;
-                let normal = (placement.normal_to_world * hit.normal)
-                    .try_normalize()
-                    .unwrap_or(hit.normal);
-                (hit, normal)
+                let hit = self.shape.hit(&local, t_min, t_max, self.with_uv)?;
+                (hit, placement.normal_to_world * hit.normal)
             }
             None => {
-                let hit = self.shape.hit(ray, t_min, t_max)?;
+                let hit = self.shape.hit(ray, t_min, t_max, self.with_uv)?;
                 (hit, hit.normal)
             }
         };
@@ -244,6 +244,15 @@ pub struct Material {
     pub textures: Box<[TextureUse]>,
 }
 
+/// What a shadow ray meets on its way, by [`World::passage`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Passage {
+    Blocked,
+    Clear,
+    /// Only hits that do not block by themselves.
+    Others,
+}
+
 /// What the tracer intersects.
 #[derive(Debug)]
 pub struct World {
@@ -263,24 +272,37 @@ impl World {
             }
         }
         let limit = nearest.map_or(t_max, |h| h.t);
-        self.bvh.hit(ray, t_min, limit).or(nearest)
+        let mut hit = self.bvh.hit(ray, t_min, limit).or(nearest)?;
+        hit.normal = hit.normal.try_normalize().unwrap_or(DVec3::Z);
+        Some(hit)
     }
 
-    /// Whether something between `t_min` and `t_max` along `ray` stops
-    /// light for certain: a hit for which `blocks` holds. `false` does not
-    /// mean the way is clear, only that no such hit was found first.
-    pub fn surely_blocked(
+    /// What lies between `t_min` and `t_max` along `ray`, as far as one
+    /// pass over the objects tells: a hit for which `blocks` holds, or
+    /// none at all, or only hits that do not block (which the caller must
+    /// then look through in order).
+    pub fn passage(
         &self,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
         blocks: impl Fn(&Hit) -> bool,
-    ) -> bool {
-        self.unbounded.iter().any(|object| {
+    ) -> Passage {
+        let met = std::cell::Cell::new(false);
+        let blocks = |hit: &Hit| {
+            met.set(true);
+            blocks(hit)
+        };
+        let blocked = self.unbounded.iter().any(|object| {
             object
                 .hit(ray, t_min, t_max)
                 .is_some_and(|hit| blocks(&hit))
-        }) || self.bvh.any_hit(ray, t_min, t_max, blocks)
+        }) || self.bvh.any_hit(ray, t_min, t_max, blocks);
+        match (blocked, met.get()) {
+            (true, _) => Passage::Blocked,
+            (false, false) => Passage::Clear,
+            (false, true) => Passage::Others,
+        }
     }
 
     /// Lowers `scene`; the diagnostics name what is not drawn.
@@ -459,14 +481,16 @@ impl Lowering<'_> {
             // to nothing.
             return None;
         }
+        let textures: Box<[TextureUse]> = context
+            .textures
+            .iter()
+            .rev()
+            .map(|texture| texture.on_primitive(&matrix))
+            .collect();
+        let with_uv = textures.iter().any(TextureUse::maps_by_uv);
         self.materials.push(Material {
             surface: self.scene.surface(context.surface).attributes,
-            textures: context
-                .textures
-                .iter()
-                .rev()
-                .map(|texture| texture.on_primitive(&matrix))
-                .collect(),
+            textures,
         });
         let motion: Option<Box<[Placement]>> = context.moving.as_ref().map(|moments| {
             moments
@@ -498,6 +522,7 @@ impl Lowering<'_> {
             bounds: bounds.map(|b| b.padded(1e-7)),
             placement,
             material: self.materials.len() as u32 - 1,
+            with_uv,
         }))
     }
 
