@@ -143,7 +143,7 @@ pub fn document_links(analysis: &Analysis) -> Vec<Link> {
             ObjectKind::Primitive {
                 primitive: raykit_parser::ast::Primitive::Heightfield { file },
                 ..
-            } => names.push(file),
+            } => names.push(&**file),
             ObjectKind::Aggregate(aggregate) => stack.extend(&aggregate.items),
             _ => {}
         }

@@ -90,76 +90,93 @@ pub struct Item {
     pub span: Span,
 }
 
+/// What an item says. Every payload larger than two pointers is boxed: a
+/// large scene is a long vector of items, nearly all of them objects, and
+/// each would otherwise take the size of the largest setting.
 #[derive(Clone, PartialEq, Debug)]
 pub enum ItemKind {
-    Eyep {
-        position: Vector,
-        transforms: Vec<Transform>,
-    },
-    Lookp(Vector),
-    Up(Vector),
+    Eyep(Box<Eyep>),
+    Lookp(Box<Vector>),
+    Up(Box<Vector>),
     Fov {
-        horizontal: Expr,
-        vertical: Option<Expr>,
+        horizontal: Box<Expr>,
+        vertical: Option<Box<Expr>>,
     },
-    Aperture(Expr),
-    Focaldist(Expr),
-    Eyesep(Expr),
+    Aperture(Box<Expr>),
+    Focaldist(Box<Expr>),
+    Eyesep(Box<Expr>),
     /// `screen` or its synonym `resolution`.
     Screen {
-        x: Expr,
-        y: Expr,
+        x: Box<Expr>,
+        y: Box<Expr>,
     },
-    Window {
-        min_x: Expr,
-        max_x: Expr,
-        min_y: Expr,
-        max_y: Expr,
-    },
-    Crop {
-        left: Expr,
-        right: Expr,
-        bottom: Expr,
-        top: Expr,
-    },
-    Report {
-        verbose: bool,
-        quiet: bool,
-        lines: Option<Expr>,
-        file: Option<Name>,
-    },
-    Maxdepth(Expr),
+    Window(Box<Window>),
+    Crop(Box<Crop>),
+    Report(Box<Report>),
+    Maxdepth(Box<Expr>),
     /// `jitter`: Some(true), `nojitter`: Some(false).
     Sample {
-        samples: Expr,
+        samples: Box<Expr>,
         jitter: Option<bool>,
     },
     Filter {
         kind: FilterKind,
-        width: Option<Expr>,
+        width: Option<Box<Expr>>,
     },
-    Contrast(Color),
-    Cutoff(Intensity),
-    Background(Color),
+    Contrast(Box<Color>),
+    Cutoff(Box<Intensity>),
+    Background(Box<Color>),
     Shadowtransp,
-    Outfile(Name),
-    Frames(Expr),
-    Starttime(Expr),
-    Shutter(Expr),
-    Framelength(Expr),
-    Print(Expr),
+    Outfile(Box<Name>),
+    Frames(Box<Expr>),
+    Starttime(Box<Expr>),
+    Shutter(Box<Expr>),
+    Framelength(Box<Expr>),
+    Print(Box<Expr>),
     Define {
-        name: Name,
-        value: Expr,
+        name: Box<Name>,
+        value: Box<Expr>,
     },
     Light(Box<Light>),
     Atmosphere(Box<Atmosphere>),
-    SurfaceDef(SurfaceDef),
-    ApplySurf(Surface),
+    SurfaceDef(Box<SurfaceDef>),
+    ApplySurf(Box<Surface>),
     NameDef(Box<NameDef>),
     Instance(Box<Instance>),
     /// An item that could not be read; a diagnostic has been reported.
     Invalid,
+}
+
+/// `eyep X Y Z` and the transforms written after it (which rayshade
+/// ignores).
+#[derive(Clone, PartialEq, Debug)]
+pub struct Eyep {
+    pub position: Vector,
+    pub transforms: Vec<Transform>,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Window {
+    pub min_x: Expr,
+    pub max_x: Expr,
+    pub min_y: Expr,
+    pub max_y: Expr,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Crop {
+    pub left: Expr,
+    pub right: Expr,
+    pub bottom: Expr,
+    pub top: Expr,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Report {
+    pub verbose: bool,
+    pub quiet: bool,
+    pub lines: Option<Expr>,
+    pub file: Option<Name>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -304,8 +321,8 @@ pub struct NameDef {
 #[derive(Clone, PartialEq, Debug)]
 pub struct Instance {
     pub object: Object,
-    pub transforms: Vec<Transform>,
-    pub textures: Vec<Texture>,
+    pub transforms: Box<[Transform]>,
+    pub textures: Box<[Texture]>,
 }
 
 #[derive(Clone, PartialEq, Debug)]
@@ -325,7 +342,7 @@ pub enum ObjectKind {
     /// `object [Surface] NAME`: an instance of a named object.
     Reference {
         surface: Option<Surface>,
-        name: Name,
+        name: Box<Name>,
     },
     /// A primitive whose arguments could not be read; its surface is kept
     /// so that the surface still counts as used.
@@ -346,20 +363,18 @@ pub struct Aggregate {
 #[derive(Clone, PartialEq, Debug)]
 pub enum AggregateKind {
     List,
-    Grid { x: Expr, y: Expr, z: Expr },
+    /// The voxel counts along x, y and z.
+    Grid(Box<[Expr; 3]>),
     Union,
     Intersect,
     Difference,
 }
 
-/// Variants larger than a sphere are boxed: a scene holds many
-/// primitives, and each would otherwise take the size of the largest.
+/// Every payload is boxed: a scene holds many primitives of one kind, and
+/// each would otherwise take the size of the largest kind.
 #[derive(Clone, PartialEq, Debug)]
 pub enum Primitive {
-    Sphere {
-        radius: Expr,
-        center: Vector,
-    },
+    Sphere(Box<SphereData>),
     Box(Box<BoxCorners>),
     Plane(Box<PlaneData>),
     Disc(Box<DiscData>),
@@ -380,15 +395,24 @@ pub enum Primitive {
     },
     /// `polygon` or `poly`.
     Polygon {
-        vertices: Vec<Vector>,
+        vertices: Box<[Vector]>,
     },
-    Blob {
-        threshold: Expr,
-        elements: Vec<BlobElement>,
-    },
+    Blob(Box<BlobData>),
     Heightfield {
-        file: Name,
+        file: Box<Name>,
     },
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct BlobData {
+    pub threshold: Expr,
+    pub elements: Vec<BlobElement>,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct SphereData {
+    pub radius: Expr,
+    pub center: Vector,
 }
 
 #[derive(Clone, PartialEq, Debug)]

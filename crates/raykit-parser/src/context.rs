@@ -41,8 +41,6 @@ impl<'a> TokenContext<'a> {
     }
 
     pub fn number(&self, index: usize) -> f64 {
-        // The lexer only makes Number tokens of digits, '.', and an
-        // exponent, all of which f64 parsing accepts; 1e400 becomes inf.
-        self.text(index).parse().unwrap_or(f64::NAN)
+        crate::number::value(self.text(index))
     }
 }

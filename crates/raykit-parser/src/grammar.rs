@@ -710,10 +710,10 @@ impl<'s> Grammar<'s> {
     pub(crate) fn objects(&self, item: P<'s, Item>) -> Vec<(T, P<'s, ObjectKind>)> {
         let c = self.c;
         let sphere = self.primitive(exactly("sphere", "a radius and a centre", 4), |a| {
-            Primitive::Sphere {
+            Primitive::Sphere(Box::new(SphereData {
                 radius: a.expr(),
                 center: a.vector(),
-            }
+            }))
         });
         let cube = self.primitive(exactly("box", "two opposite corners", 6), |a| {
             Primitive::Box(Box::new(BoxCorners {
@@ -830,27 +830,34 @@ impl<'s> Grammar<'s> {
                     min_steps: 0,
                 },
             ),
-            |a| Primitive::Blob {
-                threshold: a.expr(),
-                elements: (0..a.remaining() / 5)
-                    .map(|_| BlobElement {
-                        strength: a.expr(),
-                        radius: a.expr(),
-                        center: a.vector(),
-                    })
-                    .collect(),
+            |a| {
+                Primitive::Blob(Box::new(BlobData {
+                    threshold: a.expr(),
+                    elements: (0..a.remaining() / 5)
+                        .map(|_| BlobElement {
+                            strength: a.expr(),
+                            radius: a.expr(),
+                            center: a.vector(),
+                        })
+                        .collect(),
+                }))
             },
         );
         let heightfield = just(T::KwHeightfield)
             .ignore_then(self.surface_then(self.filename()))
             .map(|(surface, file)| ObjectKind::Primitive {
                 surface,
-                primitive: Primitive::Heightfield { file },
+                primitive: Primitive::Heightfield {
+                    file: Box::new(file),
+                },
             })
             .boxed();
         let reference = just(T::KwObject)
             .ignore_then(self.surface_then(self.name()))
-            .map(|(surface, name)| ObjectKind::Reference { surface, name })
+            .map(|(surface, name)| ObjectKind::Reference {
+                surface,
+                name: Box::new(name),
+            })
             .boxed();
         let body = item.repeated().collect::<Vec<_>>().then(
             just(T::KwEnd)
@@ -874,11 +881,7 @@ impl<'s> Grammar<'s> {
             .then(body.clone())
             .map(|(a, (items, end))| {
                 let kind = match a {
-                    Some(mut a) => AggregateKind::Grid {
-                        x: a.expr(),
-                        y: a.expr(),
-                        z: a.expr(),
-                    },
+                    Some(mut a) => AggregateKind::Grid(Box::new([a.expr(), a.expr(), a.expr()])),
                     None => AggregateKind::List,
                 };
                 ObjectKind::Aggregate(Aggregate { kind, items, end })
@@ -1062,18 +1065,18 @@ impl<'s> Grammar<'s> {
             .run(exactly("eyep", "the eye position x y z", 3))
             .then(self.transforms())
             .map(|(a, transforms)| match a {
-                Some(mut a) => ItemKind::Eyep {
+                Some(mut a) => ItemKind::Eyep(Box::new(Eyep {
                     position: a.vector(),
                     transforms,
-                },
+                })),
                 None => ItemKind::Invalid,
             })
             .boxed();
         let screen = numbers(
             exactly("screen", "the image width and height in pixels", 2),
             |a| ItemKind::Screen {
-                x: a.expr(),
-                y: a.expr(),
+                x: Box::new(a.expr()),
+                y: Box::new(a.expr()),
             },
         );
         let report = just(T::KwReport)
@@ -1081,11 +1084,13 @@ impl<'s> Grammar<'s> {
             .then(just(T::KwQuiet).or_not())
             .then(self.run_tail(one_of_counts("report", "an optional line count", &[0, 1])))
             .then(self.filename().or_not())
-            .map(|(((verbose, quiet), lines), file)| ItemKind::Report {
-                verbose: verbose.is_some(),
-                quiet: quiet.is_some(),
-                lines: lines.and_then(|mut a| (a.remaining() == 1).then(|| a.expr())),
-                file,
+            .map(|(((verbose, quiet), lines), file)| {
+                ItemKind::Report(Box::new(Report {
+                    verbose: verbose.is_some(),
+                    quiet: quiet.is_some(),
+                    lines: lines.and_then(|mut a| (a.remaining() == 1).then(|| a.expr())),
+                    file,
+                }))
             })
             .boxed();
         let sample = self
@@ -1093,7 +1098,7 @@ impl<'s> Grammar<'s> {
             .then(select! { T::KwJitter => true, T::KwNojitter => false }.or_not())
             .map(|(a, jitter)| match a {
                 Some(mut a) => ItemKind::Sample {
-                    samples: a.expr(),
+                    samples: Box::new(a.expr()),
                     jitter,
                 },
                 None => ItemKind::Invalid,
@@ -1105,7 +1110,7 @@ impl<'s> Grammar<'s> {
             .then(self.run_tail(one_of_counts("filter", "an optional filter width", &[0, 1])))
             .map(|(kind, width)| ItemKind::Filter {
                 kind,
-                width: width.and_then(|mut a| (a.remaining() == 1).then(|| a.expr())),
+                width: width.and_then(|mut a| (a.remaining() == 1).then(|| Box::new(a.expr()))),
             })
             .boxed();
         let define = just(T::KwDefine)
@@ -1113,8 +1118,8 @@ impl<'s> Grammar<'s> {
             .then(self.run_tail(one("define", "a value")))
             .map(|(name, a)| match a {
                 Some(mut a) => ItemKind::Define {
-                    name,
-                    value: a.expr(),
+                    name: Box::new(name),
+                    value: Box::new(a.expr()),
                 },
                 None => ItemKind::Invalid,
             })
@@ -1124,12 +1129,14 @@ impl<'s> Grammar<'s> {
             (
                 T::KwLookp,
                 vector("lookp", "the point looked at, x y z", |a| {
-                    ItemKind::Lookp(a.vector())
+                    ItemKind::Lookp(Box::new(a.vector()))
                 }),
             ),
             (
                 T::KwUp,
-                vector("up", "the up direction x y z", |a| ItemKind::Up(a.vector())),
+                vector("up", "the up direction x y z", |a| {
+                    ItemKind::Up(Box::new(a.vector()))
+                }),
             ),
             (
                 T::KwFov,
@@ -1140,27 +1147,27 @@ impl<'s> Grammar<'s> {
                         &[1, 2],
                     ),
                     |a| ItemKind::Fov {
-                        horizontal: a.expr(),
-                        vertical: (a.remaining() == 1).then(|| a.expr()),
+                        horizontal: Box::new(a.expr()),
+                        vertical: (a.remaining() == 1).then(|| Box::new(a.expr())),
                     },
                 ),
             ),
             (
                 T::KwAperture,
                 scalar("aperture", "the aperture radius", |a| {
-                    ItemKind::Aperture(a.expr())
+                    ItemKind::Aperture(Box::new(a.expr()))
                 }),
             ),
             (
                 T::KwFocaldist,
                 scalar("focaldist", "the focal distance", |a| {
-                    ItemKind::Focaldist(a.expr())
+                    ItemKind::Focaldist(Box::new(a.expr()))
                 }),
             ),
             (
                 T::KwEyesep,
                 scalar("eyesep", "the eye separation", |a| {
-                    ItemKind::Eyesep(a.expr())
+                    ItemKind::Eyesep(Box::new(a.expr()))
                 }),
             ),
             (T::KwScreen, screen.clone()),
@@ -1169,11 +1176,13 @@ impl<'s> Grammar<'s> {
                 T::KwWindow,
                 numbers(
                     exactly("window", "min x, max x, min y and max y in pixels", 4),
-                    |a| ItemKind::Window {
-                        min_x: a.expr(),
-                        max_x: a.expr(),
-                        min_y: a.expr(),
-                        max_y: a.expr(),
+                    |a| {
+                        ItemKind::Window(Box::new(Window {
+                            min_x: a.expr(),
+                            max_x: a.expr(),
+                            min_y: a.expr(),
+                            max_y: a.expr(),
+                        }))
                     },
                 ),
             ),
@@ -1181,11 +1190,13 @@ impl<'s> Grammar<'s> {
                 T::KwCrop,
                 numbers(
                     exactly("crop", "left, right, bottom and top, from 0 to 1", 4),
-                    |a| ItemKind::Crop {
-                        left: a.expr(),
-                        right: a.expr(),
-                        bottom: a.expr(),
-                        top: a.expr(),
+                    |a| {
+                        ItemKind::Crop(Box::new(Crop {
+                            left: a.expr(),
+                            right: a.expr(),
+                            bottom: a.expr(),
+                            top: a.expr(),
+                        }))
                     },
                 ),
             ),
@@ -1193,7 +1204,7 @@ impl<'s> Grammar<'s> {
             (
                 T::KwMaxdepth,
                 scalar("maxdepth", "the maximum ray depth", |a| {
-                    ItemKind::Maxdepth(a.expr())
+                    ItemKind::Maxdepth(Box::new(a.expr()))
                 }),
             ),
             (T::KwSample, sample),
@@ -1203,22 +1214,24 @@ impl<'s> Grammar<'s> {
                 vector(
                     "contrast",
                     "the red, green and blue contrast thresholds",
-                    |a| ItemKind::Contrast(a.vector()),
+                    |a| ItemKind::Contrast(Box::new(a.vector())),
                 ),
             ),
             (
                 T::KwCutoff,
                 numbers(one_of_counts("cutoff", INTENSITY, &[1, 3]), |a| {
-                    ItemKind::Cutoff(if a.remaining() == 1 {
+                    ItemKind::Cutoff(Box::new(if a.remaining() == 1 {
                         Intensity::Grey(a.expr())
                     } else {
                         Intensity::Color(a.vector())
-                    })
+                    }))
                 }),
             ),
             (
                 T::KwBackground,
-                vector("background", COLOR, |a| ItemKind::Background(a.vector())),
+                vector("background", COLOR, |a| {
+                    ItemKind::Background(Box::new(a.vector()))
+                }),
             ),
             (
                 T::KwShadowtransp,
@@ -1228,36 +1241,36 @@ impl<'s> Grammar<'s> {
                 T::KwOutfile,
                 just(T::KwOutfile)
                     .ignore_then(self.filename())
-                    .map(ItemKind::Outfile)
+                    .map(|file| ItemKind::Outfile(Box::new(file)))
                     .boxed(),
             ),
             (
                 T::KwFrames,
                 scalar("frames", "the number of frames", |a| {
-                    ItemKind::Frames(a.expr())
+                    ItemKind::Frames(Box::new(a.expr()))
                 }),
             ),
             (
                 T::KwStarttime,
                 scalar("starttime", "the start time", |a| {
-                    ItemKind::Starttime(a.expr())
+                    ItemKind::Starttime(Box::new(a.expr()))
                 }),
             ),
             (
                 T::KwShutter,
                 scalar("shutter", "the shutter open time", |a| {
-                    ItemKind::Shutter(a.expr())
+                    ItemKind::Shutter(Box::new(a.expr()))
                 }),
             ),
             (
                 T::KwFramelength,
                 scalar("framelength", "the length of a frame", |a| {
-                    ItemKind::Framelength(a.expr())
+                    ItemKind::Framelength(Box::new(a.expr()))
                 }),
             ),
             (
                 T::KwPrint,
-                scalar("print", "a value", |a| ItemKind::Print(a.expr())),
+                scalar("print", "a value", |a| ItemKind::Print(Box::new(a.expr()))),
             ),
             (T::KwDefine, define),
             (T::KwLight, self.light()),
@@ -1276,14 +1289,16 @@ impl<'s> Grammar<'s> {
                 just(T::KwSurface)
                     .ignore_then(self.new_name("a surface"))
                     .then(self.surface().or_not())
-                    .map(|(name, surface)| ItemKind::SurfaceDef(SurfaceDef { name, surface }))
+                    .map(|(name, surface)| {
+                        ItemKind::SurfaceDef(Box::new(SurfaceDef { name, surface }))
+                    })
                     .boxed(),
             ),
             (
                 T::KwApplysurf,
                 just(T::KwApplysurf)
                     .ignore_then(self.surface())
-                    .map(ItemKind::ApplySurf)
+                    .map(|surface| ItemKind::ApplySurf(Box::new(surface)))
                     .boxed(),
             ),
             (

@@ -97,8 +97,8 @@ fn instance<'s>(
             keyword: c.site(start),
             span: c.span(SimpleSpan::from(start..object_end)),
         },
-        transforms,
-        textures,
+        transforms: transforms.into_boxed_slice(),
+        textures: textures.into_boxed_slice(),
     })
 }
 

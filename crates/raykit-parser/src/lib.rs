@@ -9,6 +9,7 @@ mod errors;
 mod expr;
 mod grammar;
 mod items;
+mod number;
 
 use chumsky::Parser;
 use raykit_diagnostics::Diagnostic;

@@ -19,11 +19,9 @@ fn primitive(text: &str) -> Primitive {
 
 #[test]
 fn camera_and_image_settings() {
+    assert!(matches!(only_item("eyep 0 -8 0"), ItemKind::Eyep(eyep) if eyep.transforms.is_empty()));
     assert!(
-        matches!(only_item("eyep 0 -8 0"), ItemKind::Eyep { transforms, .. } if transforms.is_empty())
-    );
-    assert!(
-        matches!(only_item("eyep 0 1 0 rotate 0 0 1 (time*10)"), ItemKind::Eyep { transforms, .. } if transforms.len() == 1)
+        matches!(only_item("eyep 0 1 0 rotate 0 0 1 (time*10)"), ItemKind::Eyep(eyep) if eyep.transforms.len() == 1)
     );
     assert!(matches!(only_item("lookp 0 0 0"), ItemKind::Lookp(_)));
     assert!(matches!(only_item("up 0 0 1"), ItemKind::Up(_)));
@@ -56,21 +54,21 @@ fn camera_and_image_settings() {
     assert!(matches!(only_item("crop 0 .5 0 .5"), ItemKind::Crop { .. }));
     assert!(matches!(
         only_item("report"),
-        ItemKind::Report {
+        ItemKind::Report(report) if matches!(*report, Report {
             verbose: false,
             quiet: false,
             lines: None,
             file: None
-        }
+        })
     ));
     assert!(matches!(
         only_item("report verbose quiet 10 log.txt"),
-        ItemKind::Report {
+        ItemKind::Report(report) if matches!(*report, Report {
             verbose: true,
             quiet: true,
             lines: Some(_),
             file: Some(_)
-        }
+        })
     ));
     assert!(matches!(only_item("maxdepth 5"), ItemKind::Maxdepth(_)));
     assert!(matches!(
@@ -111,11 +109,11 @@ fn camera_and_image_settings() {
     ));
     assert!(matches!(
         only_item("cutoff .002"),
-        ItemKind::Cutoff(Intensity::Grey(_))
+        ItemKind::Cutoff(cutoff) if matches!(*cutoff, Intensity::Grey(_))
     ));
     assert!(matches!(
         only_item("cutoff .1 .2 .3"),
-        ItemKind::Cutoff(Intensity::Color(_))
+        ItemKind::Cutoff(cutoff) if matches!(*cutoff, Intensity::Color(_))
     ));
     assert!(matches!(
         only_item("background .1 .3 .8"),
@@ -187,7 +185,7 @@ fn surfaces_named_modified_cursurf_and_inline() {
     assert_eq!(surface.components.len(), 11);
     assert!(matches!(
         only_item("surface black"),
-        ItemKind::SurfaceDef(SurfaceDef { surface: None, .. })
+        ItemKind::SurfaceDef(definition) if definition.surface.is_none()
     ));
     let ItemKind::SurfaceDef(copy) = only_item("surface red2 red diffuse 1 0 0") else {
         panic!()
@@ -195,30 +193,24 @@ fn surfaces_named_modified_cursurf_and_inline() {
     assert!(matches!(copy.surface.unwrap().base, SurfaceBase::Named(n) if &*n.text == "red"));
     assert!(matches!(
         only_item("applysurf cursurf specpow 3"),
-        ItemKind::ApplySurf(Surface {
-            base: SurfaceBase::Cursurf(_),
-            ..
-        })
+        ItemKind::ApplySurf(surface) if matches!(surface.base, SurfaceBase::Cursurf(_))
     ));
     // An inline surface is followed by the primitive's own numbers.
-    let Primitive::Sphere { radius, center } =
+    let Primitive::Sphere(sphere) =
         primitive("sphere ambient .06 .05 .04 diffuse .9 .85 .8 1.0 0 0 0")
     else {
         panic!()
     };
-    assert_eq!(number(&radius), 1.0);
-    assert_eq!(number(&center.0[0]), 0.0);
+    assert_eq!(number(&sphere.radius), 1.0);
+    assert_eq!(number(&sphere.center.0[0]), 0.0);
 }
 
 #[test]
 fn every_primitive() {
-    assert!(matches!(
-        primitive("sphere 1 0 0 0"),
-        Primitive::Sphere { .. }
-    ));
+    assert!(matches!(primitive("sphere 1 0 0 0"), Primitive::Sphere(_)));
     assert!(matches!(
         primitive("sphere s1 1 0 0 0"),
-        Primitive::Sphere { .. }
+        Primitive::Sphere(_)
     ));
     assert!(matches!(primitive("box -1 -1 -1 1 1 1"), Primitive::Box(_)));
     assert!(matches!(
@@ -260,7 +252,7 @@ fn every_primitive() {
         matches!(primitive("poly 0 0 0 1 0 0 1 1 0"), Primitive::Polygon { vertices } if vertices.len() == 3)
     );
     assert!(
-        matches!(primitive("blob .5 1 1 0 0 0 1 1 1 0 0"), Primitive::Blob { elements, .. } if elements.len() == 2)
+        matches!(primitive("blob .5 1 1 0 0 0 1 1 1 0 0"), Primitive::Blob(blob) if blob.elements.len() == 2)
     );
     assert!(
         matches!(primitive("heightfield hf.dat"), Primitive::Heightfield { file } if &*file.text == "hf.dat")
@@ -272,10 +264,10 @@ fn every_primitive() {
 
 #[test]
 fn signs_are_separate_and_apply_to_the_number() {
-    let Primitive::Sphere { center, .. } = primitive("sphere 1 - 1 0 0") else {
+    let Primitive::Sphere(sphere) = primitive("sphere 1 - 1 0 0") else {
         panic!()
     };
-    assert_eq!(number(&center.0[0]), -1.0);
+    assert_eq!(number(&sphere.center.0[0]), -1.0);
 }
 
 #[test]

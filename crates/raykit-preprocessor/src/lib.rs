@@ -124,6 +124,10 @@ impl Preprocessed {
     /// Where the user sees a token: its own span for written tokens; for
     /// macro output, the site of the outermost expansion.
     pub fn site(&self, token: &PpToken) -> Span {
+        // Nearly every token is written text: skip the chain walk.
+        if token.expansion.is_none() {
+            return token.span;
+        }
         self.expansion_chain(token.expansion)
             .last()
             .map_or(token.span, |outermost| outermost.site)

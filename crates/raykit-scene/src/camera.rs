@@ -102,10 +102,11 @@ impl Builder {
     pub(crate) fn camera_item(&mut self, item: &ast::Item) {
         let keyword = crate::build::keyword(&item.kind);
         match &item.kind {
-            ItemKind::Eyep {
-                position,
-                transforms,
-            } => {
+            ItemKind::Eyep(eyep) => {
+                let ast::Eyep {
+                    position,
+                    transforms,
+                } = &**eyep;
                 let eye = self.vector(position, keyword);
                 self.set(|s| &mut s.camera.eye, eye, item, keyword);
                 self.scene.camera.eye_transform = self.transform(transforms);

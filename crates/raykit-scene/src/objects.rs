@@ -394,6 +394,27 @@ struct Opening<'a> {
     naming: Option<Naming<'a>>,
 }
 
+/// How many nodes `items` can make at most: one per object at any depth,
+/// and the world.
+fn node_count(items: &[ast::Item]) -> usize {
+    let mut count = 1;
+    let mut pending = vec![items];
+    while let Some(items) = pending.pop() {
+        for item in items {
+            let instance = match &item.kind {
+                ItemKind::Instance(instance) => &**instance,
+                ItemKind::NameDef(definition) => &definition.instance,
+                _ => continue,
+            };
+            count += 1;
+            if let ObjectKind::Aggregate(aggregate) = &instance.object.kind {
+                pending.push(&aggregate.items);
+            }
+        }
+    }
+    count
+}
+
 #[derive(Clone, Copy)]
 struct Naming<'a> {
     name: &'a ast::Name,
@@ -403,8 +424,9 @@ struct Naming<'a> {
 impl Builder {
     /// Reads the file's items; returns the world.
     pub(crate) fn world(&mut self, items: &[ast::Item]) -> NodeId {
-        // Most items of a large scene are objects at the top level.
-        self.scene.nodes.reserve(items.len() + 1);
+        // A large scene is one long vector of nodes: growing it by doubling
+        // would leave up to half of it unused.
+        self.scene.nodes.reserve_exact(node_count(items));
         let mut blocks = vec![Block {
             items: items.iter(),
             applied: None,
@@ -493,7 +515,6 @@ impl Builder {
                     return;
                 }
                 let kind = self.aggregate_kind(&aggregate.kind);
-                self.scene.nodes.reserve(aggregate.items.len());
                 blocks.push(Block {
                     items: aggregate.items.iter(),
                     applied: None,
@@ -672,8 +693,8 @@ impl Builder {
     fn aggregate_kind(&mut self, kind: &ast::AggregateKind) -> AggregateKind {
         match kind {
             ast::AggregateKind::List => AggregateKind::List,
-            ast::AggregateKind::Grid { x, y, z } => AggregateKind::Grid {
-                voxels: [x, y, z].map(|e| self.integer(e, "grid")),
+            ast::AggregateKind::Grid(voxels) => AggregateKind::Grid {
+                voxels: [0, 1, 2].map(|axis| self.integer(&voxels[axis], "grid")),
             },
             ast::AggregateKind::Union => AggregateKind::Union,
             ast::AggregateKind::Intersect => AggregateKind::Intersect,
@@ -684,9 +705,9 @@ impl Builder {
     fn primitive(&mut self, primitive: &ast::Primitive) -> Primitive {
         use ast::Primitive as P;
         match primitive {
-            P::Sphere { radius, center } => Primitive::Sphere {
-                radius: self.number(radius, "sphere"),
-                center: self.vector(center, "sphere"),
+            P::Sphere(sphere) => Primitive::Sphere {
+                radius: self.number(&sphere.radius, "sphere"),
+                center: self.vector(&sphere.center, "sphere"),
             },
             P::Box(corners) => Primitive::Box {
                 low: self.vector(&corners.low, "box"),
@@ -749,12 +770,10 @@ impl Builder {
             P::Polygon { vertices } => Primitive::Polygon {
                 vertices: vertices.iter().map(|v| self.vector(v, "polygon")).collect(),
             },
-            P::Blob {
-                threshold,
-                elements,
-            } => Primitive::Blob {
-                threshold: self.number(threshold, "blob"),
-                elements: elements
+            P::Blob(blob) => Primitive::Blob {
+                threshold: self.number(&blob.threshold, "blob"),
+                elements: blob
+                    .elements
                     .iter()
                     .map(|element| BlobElement {
                         strength: self.number(&element.strength, "blob"),

@@ -170,21 +170,23 @@ impl Builder {
                 let screen = [self.integer(x, keyword), self.integer(y, keyword)];
                 self.set(|s| &mut s.render.screen, screen, item, keyword);
             }
-            ItemKind::Window {
-                min_x,
-                max_x,
-                min_y,
-                max_y,
-            } => {
+            ItemKind::Window(window) => {
+                let ast::Window {
+                    min_x,
+                    max_x,
+                    min_y,
+                    max_y,
+                } = &**window;
                 let window = [min_x, max_x, min_y, max_y].map(|e| self.integer(e, keyword));
                 self.set(|s| &mut s.render.window, Some(window), item, keyword);
             }
-            ItemKind::Crop {
-                left,
-                right,
-                bottom,
-                top,
-            } => {
+            ItemKind::Crop(crop) => {
+                let ast::Crop {
+                    left,
+                    right,
+                    bottom,
+                    top,
+                } = &**crop;
                 let crop = [left, right, bottom, top].map(|e| self.number(e, keyword));
                 self.set(|s| &mut s.render.crop, crop, item, keyword);
             }
@@ -200,12 +202,13 @@ impl Builder {
                     keyword,
                 );
             }
-            ItemKind::Report {
-                verbose,
-                quiet,
-                lines,
-                file,
-            } => {
+            ItemKind::Report(written) => {
+                let ast::Report {
+                    verbose,
+                    quiet,
+                    lines,
+                    file,
+                } = &**written;
                 let mut report = self.scene.render.report.value.clone();
                 report.verbose |= verbose;
                 report.quiet |= quiet;

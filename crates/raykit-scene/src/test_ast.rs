@@ -102,20 +102,20 @@ pub fn diffuse(r: f64, g: f64, b: f64) -> SurfaceComponentKind {
 }
 
 pub fn surface_def(text: &str, surface: Option<Surface>) -> Item {
-    item(ItemKind::SurfaceDef(SurfaceDef {
+    item(ItemKind::SurfaceDef(Box::new(SurfaceDef {
         name: name(text),
         surface,
-    }))
+    })))
 }
 
 pub fn applysurf(surface: Surface) -> Item {
-    item(ItemKind::ApplySurf(surface))
+    item(ItemKind::ApplySurf(Box::new(surface)))
 }
 
 pub fn define(text: &str, value: Expr) -> Item {
     item(ItemKind::Define {
-        name: name(text),
-        value,
+        name: Box::new(name(text)),
+        value: Box::new(value),
     })
 }
 
@@ -130,18 +130,18 @@ pub fn object(kind: ObjectKind) -> Object {
 pub fn instance(object: Object, transforms: Vec<Transform>) -> Instance {
     Instance {
         object,
-        transforms,
-        textures: Vec::new(),
+        transforms: transforms.into_boxed_slice(),
+        textures: Box::default(),
     }
 }
 
 pub fn sphere(surface: Option<Surface>, radius: f64, center: [f64; 3]) -> Object {
     object(ObjectKind::Primitive {
         surface,
-        primitive: Primitive::Sphere {
+        primitive: Primitive::Sphere(Box::new(SphereData {
             radius: num(radius),
             center: vector(center[0], center[1], center[2]),
-        },
+        })),
     })
 }
 
@@ -156,7 +156,7 @@ pub fn aggregate(kind: AggregateKind, items: Vec<Item>) -> Object {
 pub fn reference(surface: Option<Surface>, text: &str) -> Object {
     object(ObjectKind::Reference {
         surface,
-        name: name(text),
+        name: Box::new(name(text)),
     })
 }
 

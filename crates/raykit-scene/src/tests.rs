@@ -71,8 +71,8 @@ fn the_program_convention_has_its_own_defaults() {
     };
     let build = build(
         &file(vec![item(ItemKind::Screen {
-            x: num(640.0),
-            y: num(480.0),
+            x: Box::new(num(640.0)),
+            y: Box::new(num(480.0)),
         })]),
         &options,
     );
@@ -86,9 +86,9 @@ fn the_program_convention_has_its_own_defaults() {
 
 #[test]
 fn settings_record_where_they_were_set_and_warn_when_repeated() {
-    let first = item(ItemKind::Maxdepth(num(3.0)));
+    let first = item(ItemKind::Maxdepth(Box::new(num(3.0))));
     let first_span = first.span;
-    let second = item(ItemKind::Maxdepth(num(7.9)));
+    let second = item(ItemKind::Maxdepth(Box::new(num(7.9))));
     let second_span = second.span;
     let build = build_items(vec![first, second]);
     assert_eq!(build.scene.render.max_depth.value, 7);
@@ -102,7 +102,7 @@ fn constants_cannot_vary_with_time() {
     let build = build_items(vec![
         define("t", bin(BinaryOp::Mul, var("time"), num(2.0))),
         item(ItemKind::Fov {
-            horizontal: var("t"),
+            horizontal: Box::new(var("t")),
             vertical: None,
         }),
     ]);
@@ -405,7 +405,7 @@ fn animated_defines_are_evaluated_at_the_frame_and_kept_for_later() {
             sphere(None, 1.0, [0.0; 3]),
             vec![rotate([1.0, -1.0, 0.0], var("spin"))],
         ),
-        item(ItemKind::Starttime(neg(num(1.0)))),
+        item(ItemKind::Starttime(Box::new(neg(num(1.0))))),
     ];
     let ast = file(items);
     let at_frame = |frame| {
@@ -440,17 +440,17 @@ fn animated_defines_are_evaluated_at_the_frame_and_kept_for_later() {
 
 #[test]
 fn modulo_by_zero_is_reported() {
-    let build = build_items(vec![item(ItemKind::Print(bin(
+    let build = build_items(vec![item(ItemKind::Print(Box::new(bin(
         BinaryOp::Mod,
         num(5.0),
         num(0.5),
-    )))]);
+    ))))]);
     assert_eq!(codes(&build), ["division-by-zero"]);
-    let build = build_items(vec![item(ItemKind::Print(bin(
+    let build = build_items(vec![item(ItemKind::Print(Box::new(bin(
         BinaryOp::Mul,
         var("dtor"),
         num(180.0),
-    )))]);
+    ))))]);
     assert_eq!(build.scene.prints[0].text, "3.141540");
 }
 
@@ -458,10 +458,10 @@ fn modulo_by_zero_is_reported() {
 fn integers_are_truncated_and_range_checked() {
     let build = build_items(vec![
         item(ItemKind::Screen {
-            x: num(640.9),
-            y: neg(num(480.2)),
+            x: Box::new(num(640.9)),
+            y: Box::new(neg(num(480.2))),
         }),
-        item(ItemKind::Frames(num(1e12))),
+        item(ItemKind::Frames(Box::new(num(1e12)))),
     ]);
     assert_eq!(build.scene.render.screen.value, [640, -480]);
     assert_eq!(codes(&build), ["integer-out-of-range"]);

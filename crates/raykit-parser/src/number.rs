@@ -1,0 +1,84 @@
+//! The value of a number token. Most of a large scene's bytes are short
+//! decimals such as `261.4487012`; for those an integer mantissa divided by
+//! an exact power of ten is already the correctly rounded value (Clinger's
+//! fast path), which is several times cheaper than the general parser.
+//! Everything else (exponents, long mantissas) goes to the standard
+//! library, so both paths give the same, correctly rounded, result.
+
+/// Powers of ten that are exact in an f64.
+const EXACT_POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The largest integer below which every integer is exact in an f64.
+const MAX_EXACT_MANTISSA: u64 = 1 << 53;
+
+/// The lexer only makes number tokens of digits, one '.', and an exponent,
+/// all of which f64 parsing accepts; `1e400` becomes infinity.
+pub(crate) fn value(text: &str) -> f64 {
+    short_decimal(text).unwrap_or_else(|| text.parse().unwrap_or(f64::NAN))
+}
+
+fn short_decimal(text: &str) -> Option<f64> {
+    let bytes = text.as_bytes();
+    // 19 digits cannot overflow a u64.
+    if bytes.is_empty() || bytes.len() > 20 {
+        return None;
+    }
+    let mut mantissa: u64 = 0;
+    let mut fraction_digits: Option<usize> = None;
+    for &byte in bytes {
+        match byte {
+            b'0'..=b'9' => {
+                mantissa = mantissa * 10 + u64::from(byte - b'0');
+                if let Some(count) = &mut fraction_digits {
+                    *count += 1;
+                }
+            }
+            b'.' if fraction_digits.is_none() => fraction_digits = Some(0),
+            _ => return None,
+        }
+    }
+    let scale = EXACT_POWERS_OF_TEN.get(fraction_digits.unwrap_or(0))?;
+    (mantissa <= MAX_EXACT_MANTISSA).then(|| mantissa as f64 / scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn every_form_of_number_has_its_value() {
+        for (text, expected) in [
+            ("0", 0.0),
+            ("1.", 1.0),
+            (".5", 0.5),
+            ("261.4487012", 261.4487012),
+            ("0.1", 0.1),
+            ("1e3", 1000.0),
+            ("2.5E-2", 0.025),
+            ("12345678901234567890123", 1.2345678901234568e22),
+        ] {
+            assert_eq!(value(text), expected, "{text}");
+        }
+        assert_eq!(value("1e400"), f64::INFINITY);
+    }
+
+    proptest! {
+        #[test]
+        fn the_fast_path_agrees_with_the_standard_parser(
+            whole in "[0-9]{0,12}",
+            fraction in proptest::option::of("[0-9]{0,14}"),
+        ) {
+            let text = match &fraction {
+                Some(fraction) => format!("{whole}.{fraction}"),
+                None => whole.clone(),
+            };
+            prop_assume!(text.bytes().any(|b| b.is_ascii_digit()));
+            let expected: f64 = text.parse().unwrap();
+            prop_assert_eq!(value(&text).to_bits(), expected.to_bits());
+        }
+    }
+}
