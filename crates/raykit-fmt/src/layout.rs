@@ -130,6 +130,15 @@ impl Layout {
     }
 }
 
+/// Aggregates nested deeper than this are indented no further: a file of
+/// 100,000 nested lists would otherwise grow to gigabytes of indentation.
+const MAX_INDENT_DEPTH: usize = 64;
+
+/// The indentation of a line inside `open` aggregates.
+fn indent_depth(open: usize) -> u16 {
+    open.min(MAX_INDENT_DEPTH) as u16
+}
+
 /// Sorts `ranges` and drops each one inside another. Ranges come from
 /// items, which nest or are disjoint, so no two overlap partially.
 fn merged_ranges(mut ranges: Vec<Range<u32>>) -> Vec<Range<u32>> {
@@ -173,11 +182,11 @@ impl Engine<'_> {
         let mut open: Vec<u32> = Vec::new();
         let mut at = 0;
         while at < self.atoms.len() {
-            let depth = open.len() as u16;
+            let depth = indent_depth(open.len());
             at = match self.kind(at) {
                 Some(AtomKind::Keyword(TokenKind::KwEnd)) if !open.is_empty() => {
                     let aggregate = open.pop().unwrap_or_default();
-                    let depth = depth - 1;
+                    let depth = indent_depth(open.len());
                     self.new_line(at, depth, true, aggregate);
                     // What follows `end` is the aggregate's instance clauses.
                     let end = self.boundary(at + 1);

@@ -129,12 +129,45 @@ pub fn syntax_error_offsets(
         text,
     ));
     let preprocessed = raykit_preprocessor::preprocess(&mut db, root, preprocess, loader);
+    if let Some(deep) = first_too_deep(&preprocessed) {
+        // Not parsed: dropping a syntax tree recurses once per level, and a
+        // tree this deep would overflow the stack. The item that goes too
+        // deep is kept as written, as an item with a syntax error is.
+        let site = preprocessed.site(deep);
+        return vec![if site.file == root { site.start } else { 0 }];
+    }
     raykit_parser::parse(&preprocessed, &db, root)
         .diagnostics
         .iter()
         .filter(|diagnostic| diagnostic.is_error() && diagnostic.span.file == root)
         .map(|diagnostic| diagnostic.span.start)
         .collect()
+}
+
+/// How deep the syntax tree of a checked file may be, bounded from its
+/// tokens: one level per open aggregate and per token inside parentheses
+/// (an expression's tree is no deeper than its tokens are many). Far above
+/// any real scene, and low enough that dropping the tree fits a thread's
+/// stack even in a debug build.
+const MAX_CHECKED_DEPTH: usize = 1_000;
+
+/// The first token at which the tree could grow deeper than
+/// [`MAX_CHECKED_DEPTH`].
+fn first_too_deep(
+    preprocessed: &raykit_preprocessor::Preprocessed,
+) -> Option<&raykit_preprocessor::PpToken> {
+    let (mut aggregates, mut parens, mut in_parens) = (0usize, 0usize, 0usize);
+    preprocessed.tokens.iter().find(|token| {
+        match token.kind {
+            kind if shape::is_aggregate(kind) => aggregates += 1,
+            TokenKind::KwEnd => aggregates = aggregates.saturating_sub(1),
+            TokenKind::LParen => parens += 1,
+            TokenKind::RParen => parens = parens.saturating_sub(1),
+            _ => {}
+        }
+        in_parens = if parens > 0 { in_parens + 1 } else { 0 };
+        aggregates + in_parens > MAX_CHECKED_DEPTH
+    })
 }
 
 /// Formats `text` on its own: includes are not followed, so macros defined
