@@ -422,27 +422,6 @@ pub fn anaglyph(left: &Image, right: &Image) -> Image {
     }
 }
 
-/// The strata of an `n` x `n` pixel in the order they are sampled: the
-/// four corners first, which decide whether the rest are needed.
-fn stratum_order(n: u32) -> Vec<(u32, u32)> {
-    let last = n - 1;
-    let corners = [(0, 0), (last, last), (last, 0), (0, last)];
-    let mut order: Vec<(u32, u32)> = Vec::with_capacity((n * n) as usize);
-    for corner in corners {
-        if !order.contains(&corner) {
-            order.push(corner);
-        }
-    }
-    for j in 0..n {
-        for i in 0..n {
-            if !order.contains(&(i, j)) {
-                order.push((i, j));
-            }
-        }
-    }
-    order
-}
-
 /// Whether samples spanning `low`..`high` differ by more than `contrast`
 /// in some channel, by rayshade's measure (max - min) / (max + min).
 fn exceeds(low: DVec3, high: DVec3, contrast: DVec3) -> bool {
@@ -450,6 +429,92 @@ fn exceeds(low: DVec3, high: DVec3, contrast: DVec3) -> bool {
         let sum = high[c] + low[c];
         sum > 0.0 && (high[c] - low[c]) / sum > contrast[c]
     })
+}
+
+/// A pixel after its first sample: the sample's weighted colour, the
+/// stratum it took, and the pixel's generator to go on with.
+struct FirstSample {
+    color: DVec3,
+    weight: f64,
+    stratum: u32,
+    rng: Rng,
+}
+
+/// Traces the samples of pixels: one stratum of `side` x `side` at a time.
+struct Sampler<'a> {
+    camera: &'a camera::Camera,
+    tracer: &'a Tracer<'a>,
+    side: u32,
+    jitter: bool,
+    /// The Gaussian filter's standard deviation in pixels, for `filter
+    /// gauss`.
+    gauss: Option<f64>,
+}
+
+impl Sampler<'_> {
+    /// The colour of stratum `index` of pixel (x, y) and its weight.
+    fn sample(&self, x: u32, y: u32, index: u32, rng: &mut Rng) -> (DVec3, f64) {
+        let n = self.side;
+        let (i, j) = (index % n, index / n);
+        let (jx, jy) = if self.jitter {
+            (rng.uniform(), rng.uniform())
+        } else {
+            (0.5, 0.5)
+        };
+        let dx = (f64::from(i) + jx) / f64::from(n);
+        let dy = (f64::from(j) + jy) / f64::from(n);
+        // The lens point from a stratum shuffled against the pixel's, so
+        // focus blur and antialiasing do not align.
+        let lens = if self.camera.has_lens() {
+            let k = (index * 7 + 3) % (n * n);
+            [
+                (f64::from(k % n) + rng.uniform()) / f64::from(n),
+                (f64::from(k / n) + rng.uniform()) / f64::from(n),
+            ]
+        } else {
+            [0.0, 0.0]
+        };
+        let mut ray = self.camera.ray(f64::from(x) + dx, f64::from(y) + dy, lens);
+        // The moment of the shutter, stratified like the position so a
+        // pixel's samples spread over it.
+        ray.moment = ((f64::from(index) + rng.uniform()) / f64::from(n * n)
+            * world::MOTION_SLICES as f64) as usize;
+        let weight = match self.gauss {
+            Some(sigma) => {
+                let (ox, oy) = (dx - 0.5, dy - 0.5);
+                (-(ox * ox + oy * oy) / (2.0 * sigma * sigma)).exp()
+            }
+            None => 1.0,
+        };
+        let color = self.tracer.trace(&ray, 0, 1.0, 0, index, rng);
+        (color * weight, weight)
+    }
+
+    /// Pixel (x, y) from one sample of a stratum picked at random.
+    fn first(&self, x: u32, y: u32, salt: u64) -> FirstSample {
+        let mut rng = Rng::for_pixel(x, y, salt);
+        let strata = self.side * self.side;
+        let stratum = ((rng.uniform() * f64::from(strata)) as u32).min(strata - 1);
+        let (color, weight) = self.sample(x, y, stratum, &mut rng);
+        FirstSample {
+            color,
+            weight,
+            stratum,
+            rng,
+        }
+    }
+
+    /// The pixel with every stratum sampled: its first sample and the rest.
+    fn complete(&self, x: u32, y: u32, first: &FirstSample) -> DVec3 {
+        let mut rng = first.rng.clone();
+        let (mut sum, mut total_weight) = (first.color, first.weight);
+        for index in (0..self.side * self.side).filter(|&k| k != first.stratum) {
+            let (color, weight) = self.sample(x, y, index, &mut rng);
+            sum += color;
+            total_weight += weight;
+        }
+        sum / total_weight
+    }
 }
 
 struct Job<'a> {
@@ -488,10 +553,9 @@ impl Job<'_> {
         let tracer = Tracer::new(scene, self.world, max_depth, samples, self.options.preview);
         let jitter = scene.render.jitter.value && !self.options.preview;
         let filter = scene.render.filter.value;
-        let gauss = filter.kind == FilterKind::Gauss;
         // A Gaussian of this standard deviation (in pixels) has the
         // filter's width as its full width at half maximum.
-        let sigma = (filter.width / 2.355).max(1e-3);
+        let gauss = (filter.kind == FilterKind::Gauss).then(|| (filter.width / 2.355).max(1e-3));
         let width = self.region.x[1] - self.region.x[0];
         let height = self.region.y[1] - self.region.y[0];
         let salt = match eye {
@@ -499,19 +563,63 @@ impl Job<'_> {
             Some((Eye::Right, _)) => 2,
             None => 0,
         } ^ (u64::from(scene.animation.frame) << 8);
-        let n = samples;
-        let order = stratum_order(n);
-        // A lens or soft shadows vary within a pixel however flat it
-        // looks, so those pixels always take every sample.
-        let probe_count = if camera.has_lens() {
-            order.len()
-        } else {
-            order.len().min(4)
+        let sampler = Sampler {
+            camera: &camera,
+            tracer: &tracer,
+            side: samples,
+            jitter,
+            gauss,
         };
         let contrast = scene.render.contrast.value;
         let rows_done = AtomicU32::new(0);
-        let mut pixels = vec![[0.0f32; 3]; width as usize * height as usize];
         let cancel = &self.options.cancel;
+        let report = || {
+            let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(done, 2 * height);
+        };
+        // rayshade's adaptive supersampling: every pixel takes one sample;
+        // then wherever a pixel and its four neighbours differ by more
+        // than `contrast`, all five take every stratum. A lens varies
+        // within a pixel however flat it looks, so those pixels always do.
+        let first: Vec<Vec<FirstSample>> = (0..height)
+            .into_par_iter()
+            .map(|row| {
+                if cancel.is_cancelled() {
+                    return Err(RenderError::Cancelled);
+                }
+                // The top row of the image is the highest of the screen.
+                let y = self.region.y[1] - 1 - row;
+                let samples = (0..width)
+                    .map(|column| sampler.first(self.region.x[0] + column, y, salt))
+                    .collect();
+                report();
+                Ok(samples)
+            })
+            .collect::<Result<_, _>>()?;
+        let value = |row: u32, column: u32| {
+            let sample = &first[row as usize][column as usize];
+            sample.color / sample.weight
+        };
+        let contrasting = |row: u32, column: u32| {
+            let centre = value(row, column);
+            let (mut low, mut high) = (centre, centre);
+            let neighbours = [
+                (row.wrapping_sub(1), column),
+                (row + 1, column),
+                (row, column.wrapping_sub(1)),
+                (row, column + 1),
+            ];
+            for (r, c) in neighbours {
+                if r < height && c < width {
+                    low = low.min(value(r, c));
+                    high = high.max(value(r, c));
+                }
+            }
+            exceeds(low, high, contrast)
+        };
+        let full = samples > 1;
+        let everywhere = camera.has_lens();
+        let mut pixels = vec![[0.0f32; 3]; width as usize * height as usize];
         pixels
             .par_chunks_mut(width as usize)
             .enumerate()
@@ -519,60 +627,22 @@ impl Job<'_> {
                 if cancel.is_cancelled() {
                     return Err(RenderError::Cancelled);
                 }
-                // The top row of the image is the highest of the screen.
-                let y = self.region.y[1] - 1 - row as u32;
-                for (column, pixel) in out.iter_mut().enumerate() {
-                    let x = self.region.x[0] + column as u32;
-                    let mut rng = Rng::for_pixel(x, y, salt);
-                    let mut sum = DVec3::ZERO;
-                    let mut total_weight = 0.0;
-                    let (mut low, mut high) =
-                        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-                    for (k, &(i, j)) in order.iter().enumerate() {
-                        // Adaptive supersampling: when the first samples
-                        // (the corner strata) agree within `contrast`, the
-                        // pixel is flat and the rest would add nothing.
-                        if k == probe_count && !exceeds(low, high, contrast) {
-                            break;
-                        }
-                        let index = j * n + i;
-                        let (jx, jy) = if jitter {
-                            (rng.uniform(), rng.uniform())
-                        } else {
-                            (0.5, 0.5)
-                        };
-                        let dx = (f64::from(i) + jx) / f64::from(n);
-                        let dy = (f64::from(j) + jy) / f64::from(n);
-                        // The lens point from a stratum shuffled against the
-                        // pixel's, so focus blur and antialiasing do not align.
-                        let lens = if camera.has_lens() {
-                            let k = (index * 7 + 3) % (n * n);
-                            [
-                                (f64::from(k % n) + rng.uniform()) / f64::from(n),
-                                (f64::from(k / n) + rng.uniform()) / f64::from(n),
-                            ]
-                        } else {
-                            [0.0, 0.0]
-                        };
-                        let mut ray = camera.ray(f64::from(x) + dx, f64::from(y) + dy, lens);
-                        // The moment of the shutter, stratified like the
-                        // position so a pixel's samples spread over it.
-                        ray.moment = ((f64::from(index) + rng.uniform()) / f64::from(n * n)
-                            * world::MOTION_SLICES as f64)
-                            as usize;
-                        let weight = if gauss {
-                            let (ox, oy) = (dx - 0.5, dy - 0.5);
-                            (-(ox * ox + oy * oy) / (2.0 * sigma * sigma)).exp()
-                        } else {
-                            1.0
-                        };
-                        let color = tracer.trace(&ray, 0, 1.0, 0, index, &mut rng);
-                        low = low.min(color);
-                        high = high.max(color);
-                        sum += color * weight;
-                        total_weight += weight;
-                    }
-                    let color = sum / total_weight;
+                let row = row as u32;
+                let y = self.region.y[1] - 1 - row;
+                for (column, pixel) in (0..width).zip(out.iter_mut()) {
+                    let refine = full
+                        && (everywhere
+                            || contrasting(row, column)
+                            || (row > 0 && contrasting(row - 1, column))
+                            || (row + 1 < height && contrasting(row + 1, column))
+                            || (column > 0 && contrasting(row, column - 1))
+                            || (column + 1 < width && contrasting(row, column + 1)));
+                    let sample = &first[row as usize][column as usize];
+                    let color = if refine {
+                        sampler.complete(self.region.x[0] + column, y, sample)
+                    } else {
+                        sample.color / sample.weight
+                    };
                     *pixel = [color.x as f32, color.y as f32, color.z as f32].map(|c| {
                         if c.is_finite() {
                             c
@@ -581,8 +651,7 @@ impl Job<'_> {
                         }
                     });
                 }
-                let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(done, height);
+                report();
                 Ok(())
             })?;
         Ok(Image {
