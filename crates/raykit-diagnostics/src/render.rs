@@ -201,11 +201,7 @@ impl<'db> Renderer<'db> {
 ///   not move the cursor or retitle the window), and the line separators
 ///   and bidirectional overrides, which would end lines or reorder them.
 fn ariadne_text(text: &str) -> String {
-    // Every character to replace starts with one of these bytes; other
-    // characters starting with 0xC2 or 0xE2 only cost the slow path.
-    let suspect =
-        |byte: &u8| matches!(byte, 0..=0x08 | 0x0B..=0x0C | 0x0E..=0x1F | 0x7F | 0xC2 | 0xE2);
-    if !text.as_bytes().iter().any(suspect) {
+    if !text.as_bytes().iter().any(is_suspect) {
         return text.to_owned();
     }
     text.chars()
@@ -218,6 +214,13 @@ fn ariadne_text(text: &str) -> String {
             other => other,
         })
         .collect()
+}
+
+/// Every character that is shown replaced or escaped starts with one of
+/// these bytes (tab, line feed and carriage return aside); other characters
+/// starting with 0xC2 or 0xE2 only cost the slow path.
+fn is_suspect(byte: &u8) -> bool {
+    matches!(byte, 0..=0x08 | 0x0B..=0x0C | 0x0E..=0x1F | 0x7F | 0xC2 | 0xE2)
 }
 
 /// The line and paragraph separators and the bidirectional embeddings,
@@ -238,6 +241,9 @@ fn header_position(source: &Source<String>, offset: usize) -> Option<(usize, usi
 /// A message, label, note or file name as printed: clipped to
 /// [`MAX_MESSAGE`] bytes, with control and layout characters escaped.
 fn clip_message(message: &str) -> String {
+    if message.len() <= MAX_MESSAGE && !message.bytes().any(|byte| is_suspect(&byte)) {
+        return message.to_owned();
+    }
     let mut end = message.len().min(MAX_MESSAGE);
     while !message.is_char_boundary(end) {
         end -= 1;

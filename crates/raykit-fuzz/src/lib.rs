@@ -30,13 +30,16 @@ impl FileLoader for EchoLoader<'_> {
     }
 }
 
-/// The default options with the expansion budget cut down: the default
-/// budget is reached only after seconds of honest work, which would read
-/// as a hang to the fuzzer; the limit logic is the same at any size.
+/// The default options with the expansion budget and include depth cut
+/// down: the defaults are reached only after seconds of honest work (an
+/// input that includes itself twice makes 2^64 files under the default
+/// depth, since every include echoes it), which would read as a hang to
+/// the fuzzer; the limit logic is the same at any size.
 pub fn preprocess_options() -> Options {
     Options {
         limits: Limits {
             max_expanded_tokens: 100_000,
+            max_include_depth: 8,
             ..Limits::default()
         },
         ..Options::default()
