@@ -65,43 +65,83 @@ fn report_row(name: &str, bytes: usize, runs: &mut [Measurement]) {
     );
 }
 
-fn main() {
-    let binary = Path::new(env!("CARGO_BIN_EXE_raykit"));
-    let dir = tempfile::tempdir().expect("temp dir");
+/// Set in the environment of the bench's own child that writes the scenes.
+const GENERATE_INTO: &str = "RAYKIT_BENCH_GENERATE_INTO";
+
+/// The scenes measured: a name, and what makes the file or folder.
+fn cases() -> Vec<(String, Case)> {
     let fifty_megabytes = raykit_scenegen::triangles_for_size(50_000_000);
-    let scenes = [
-        (
-            "100k spheres in a grid".to_owned(),
-            raykit_scenegen::spheres(100_000),
-        ),
-        (
-            "100k triangles".to_owned(),
-            raykit_scenegen::triangles(100_000),
-        ),
+    let mut cases = vec![
+        ("100k spheres in a grid".to_owned(), Case::Spheres(100_000)),
+        ("100k triangles".to_owned(), Case::Triangles(100_000)),
         (
             format!("{}k triangles", fifty_megabytes / 1000),
-            raykit_scenegen::triangles(fifty_megabytes),
+            Case::Triangles(fifty_megabytes),
         ),
     ];
+    for count in FOLDER_SCENES {
+        cases.push((format!("a folder of {count} scenes"), Case::Folder(count)));
+    }
+    cases
+}
+
+enum Case {
+    Spheres(usize),
+    Triangles(usize),
+    Folder(usize),
+}
+
+/// Writes case `index` at `path`. Runs in a child process: a child's peak
+/// memory as `wait4` reports it starts from its parent's (the kernel
+/// carries it over the exec), so the bench itself never holds a scene.
+fn generate(index: usize, path: &Path) {
+    match cases().swap_remove(index).1 {
+        Case::Spheres(count) => std::fs::write(path, raykit_scenegen::spheres(count)),
+        Case::Triangles(count) => std::fs::write(path, raykit_scenegen::triangles(count)),
+        Case::Folder(count) => std::fs::create_dir(path).and_then(|()| {
+            (0..count).try_for_each(|index| {
+                let name = raykit_scenegen::folder_scene_name(index);
+                std::fs::write(path.join(name), raykit_scenegen::folder_scene(index))
+            })
+        }),
+    }
+    .expect("write the scene");
+}
+
+/// The bytes of a scene file, or of all the files of a folder.
+fn size_of(path: &Path) -> usize {
+    let metadata = std::fs::metadata(path).expect("scene written");
+    if metadata.is_file() {
+        return metadata.len() as usize;
+    }
+    std::fs::read_dir(path)
+        .expect("scene folder")
+        .map(|entry| entry.expect("scene").metadata().expect("scene").len() as usize)
+        .sum()
+}
+
+fn main() {
+    if let Ok(target) = std::env::var(GENERATE_INTO) {
+        let (index, path) = target.split_once(':').expect("INDEX:PATH");
+        generate(index.parse().expect("a case number"), Path::new(path));
+        return;
+    }
+    let binary = Path::new(env!("CARGO_BIN_EXE_raykit"));
+    let myself = std::env::current_exe().expect("the bench binary");
+    let dir = tempfile::tempdir().expect("temp dir");
     println!("| scene | size | median time | throughput | peak memory | memory / size |");
     println!("| --- | --- | --- | --- | --- | --- |");
-    for (name, text) in &scenes {
-        let path = dir.path().join("scene.ray");
-        std::fs::write(&path, text).expect("write scene");
+    for (index, (name, case)) in cases().iter().enumerate() {
+        let path = dir.path().join(match case {
+            Case::Folder(_) => format!("case{index}"),
+            Case::Spheres(_) | Case::Triangles(_) => format!("case{index}.ray"),
+        });
+        let generated = Command::new(&myself)
+            .env(GENERATE_INTO, format!("{index}:{}", path.display()))
+            .status()
+            .expect("the generator runs");
+        assert!(generated.success(), "generating {name} failed");
         let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &path)).collect();
-        report_row(name, text.len(), &mut runs);
-    }
-    for count in FOLDER_SCENES {
-        let folder = dir.path().join(format!("folder{count}"));
-        std::fs::create_dir(&folder).expect("scene folder");
-        let mut bytes = 0;
-        for index in 0..count {
-            let text = raykit_scenegen::folder_scene(index);
-            bytes += text.len();
-            let name = raykit_scenegen::folder_scene_name(index);
-            std::fs::write(folder.join(name), text).expect("write scene");
-        }
-        let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &folder)).collect();
-        report_row(&format!("a folder of {count} scenes"), bytes, &mut runs);
+        report_row(name, size_of(&path), &mut runs);
     }
 }
