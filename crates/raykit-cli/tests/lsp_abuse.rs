@@ -609,6 +609,18 @@ fn cancellation_storms_are_harmless() {
     server.send(cancel(json!(id)));
     let cancelled = server.response(&json!(id));
     assert_eq!(cancelled["error"]["code"], -32800, "{cancelled}");
+    // One preview at a time: a preview of another document cancels it.
+    let other = "file:///tmp/raykit-lsp-abuse/other.ray";
+    server.open(other, SCENE);
+    server.diagnostics(other, 1);
+    let big = |uri: &str| json!({"command": "raykit.renderPreview", "arguments": [uri, {"width": 4096, "height": 4096}]});
+    server.send(json!({"jsonrpc": "2.0", "id": id + 1, "method": "workspace/executeCommand", "params": big(URI)}));
+    std::thread::sleep(Duration::from_millis(100));
+    server.send(json!({"jsonrpc": "2.0", "id": id + 2, "method": "workspace/executeCommand", "params": big(other)}));
+    let first = server.response(&json!(id + 1));
+    assert_eq!(first["error"]["code"], -32800, "{first}");
+    server.send(cancel(json!(id + 2)));
+    server.response(&json!(id + 2));
     let small = server.request(
         "workspace/executeCommand",
         json!({"command": "raykit.renderPreview", "arguments": [URI, {"width": 16}]}),

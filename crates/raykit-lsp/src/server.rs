@@ -170,6 +170,11 @@ pub struct Shared {
     state: Mutex<State>,
     /// Set by `shutdown`: the process's exit status depends on it.
     shut_down: Arc<AtomicBool>,
+    /// Held while a preview renders. Renders share rayon's pool, where a
+    /// thread waiting on work stolen from it runs other work meanwhile: a
+    /// cancelled render could then end only after a newer one, so renders
+    /// take turns instead.
+    rendering: Mutex<()>,
 }
 
 impl std::ops::Deref for Backend {
@@ -243,6 +248,7 @@ impl Backend {
         let shared = Arc::new(Shared {
             client,
             shut_down,
+            rendering: Mutex::new(()),
             state: Mutex::new(State {
                 encoding: Encoding::Utf16,
                 inlay: InlayChoice {
@@ -1423,22 +1429,40 @@ impl LanguageServer for Backend {
         let size = params.arguments.get(1).cloned().unwrap_or_default();
         let (analysis, cancel) = {
             let mut state = self.state();
-            let Some(document) = state.documents.get_mut(&uri) else {
-                return Err(jsonrpc::Error::invalid_params("that document is not open"));
-            };
-            let Some(analysis) = document.analysis.clone() else {
+            let Some(analysis) = state
+                .documents
+                .get(&uri)
+                .and_then(|document| document.analysis.clone())
+            else {
                 return Err(jsonrpc::Error::invalid_params(
-                    "that document has not been analysed yet",
+                    "that document is not open, or not analysed yet",
                 ));
             };
-            let cancel = raykit_render::CancelToken::default();
-            if let Some(older) = document.preview.replace(cancel.clone()) {
+            // One preview at a time, of any document: each holds one of the
+            // few handlers the protocol library runs at once.
+            for older in state
+                .documents
+                .values_mut()
+                .filter_map(|d| d.preview.take())
+            {
                 older.cancel();
+            }
+            let cancel = raykit_render::CancelToken::default();
+            if let Some(document) = state.documents.get_mut(&uri) {
+                document.preview = Some(cancel.clone());
             }
             (analysis, cancel)
         };
         let _cancel_when_dropped = CancelOnDrop(cancel.clone());
-        let rendered = tokio::task::spawn_blocking(move || preview(&analysis, &size, cancel)).await;
+        let shared = self.shared.clone();
+        let rendered = tokio::task::spawn_blocking(move || {
+            let _turn = shared
+                .rendering
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner());
+            preview(&analysis, &size, cancel)
+        })
+        .await;
         match rendered {
             Ok(Ok(answer)) => Ok(Some(answer)),
             Ok(Err(raykit_render::RenderError::Cancelled)) => {
