@@ -530,3 +530,39 @@ fn broken_image_textures_are_errors_at_their_use() {
         assert!(!scenes.path("out.png").exists());
     }
 }
+
+#[test]
+fn including_a_device_is_an_error_not_a_hang() {
+    let scenes = Scenes::new();
+    scenes.write(
+        "zero.ray",
+        format!("{STAGE}#include \"/dev/zero\"\nsphere 1 0 0 0\n"),
+    );
+    let run = scenes.check("zero.ray");
+    run.assert_exit(1);
+    run.assert_says("[include-unreadable] Error: cannot read /dev/zero: it is not a regular file");
+    run.assert_says("zero.ray:3:11");
+}
+
+#[test]
+fn formatting_100000_nested_lists_stays_in_proportion() {
+    let depth = 100_000;
+    let scene = format!(
+        "{STAGE}{}sphere 1 0 0 0\n{}",
+        "list\n".repeat(depth),
+        "end\n".repeat(depth)
+    );
+    let scenes = Scenes::new();
+    scenes.write("lists.ray", &scene);
+    scenes.raykit(&["fmt", "lists.ray"]).assert_exit(0);
+    let formatted = std::fs::read(scenes.path("lists.ray")).unwrap();
+    assert!(
+        formatted.len() < 100 * scene.len(),
+        "{} bytes from {}",
+        formatted.len(),
+        scene.len()
+    );
+    scenes
+        .raykit(&["fmt", "--check", "lists.ray"])
+        .assert_exit(0);
+}
