@@ -1,9 +1,11 @@
 //! The bundled ray tracer: renders a [`Scene`] to an image.
 //!
 //! [`render`] lowers the scene ([`world`]: transformations composed, CSG
-//! trees, a BVH), then traces every pixel's samples on all cores: jittered
-//! `sample` x `sample` strata per pixel, each from its own point of the
-//! lens, weighted by the scene's `filter`. Nothing is allocated per ray.
+//! trees, a BVH), then traces pixels on all cores as rayshade does: one
+//! sample each, then jittered `sample` x `sample` strata, each from its
+//! own point of the lens and weighted by the scene's `filter`, wherever
+//! neighbouring pixels differ by more than `contrast`. Nothing is
+//! allocated per ray.
 //! A render can be cancelled through its [`CancelToken`]; bad input
 //! (sizes, files) is an error value, not a panic.
 //!
