@@ -1026,20 +1026,33 @@ fn memory_stays_on_its_plateau_under_random_edits() {
 fn requests_are_answered_while_many_documents_are_analysed() {
     let mut server = opened();
     // More large documents than the protocol library runs handlers at
-    // once (four): their analyses must not hold the requests back.
-    let large = raykit_scenegen::spheres(40_000);
+    // once (four), and then a hover: their analyses must not hold it back.
+    // Each is 20,000 spheres made by macros: quick to send, slow to analyse.
+    let large = "#define S sphere 1 0 0 0\n#define R S S S S S S S S S S\n\
+                 #define B R R R R R R R R R R\n#define T B B B B B B B B B B\n\
+                 T T T T T T T T T T T T T T T T T T T T\n";
     let uris: Vec<String> = (0..6)
         .map(|i| format!("file:///tmp/raykit-lsp-abuse/large-{i}.ray"))
         .collect();
     for uri in &uris {
-        server.open(uri, &large);
+        server.open(uri, large);
     }
     assert_hover_works(&mut server, URI, 1);
-    let published_first = server.pending.iter().any(|m| {
-        m["method"] == "textDocument/publishDiagnostics"
-            && uris.iter().any(|uri| m["params"]["uri"] == uri.as_str())
-    });
-    assert!(!published_first, "the hover waited for an analysis");
+    // Had the analyses held the handlers, the hover would have waited for
+    // three of them to finish (the four running, then the two queued).
+    let published_first = uris
+        .iter()
+        .filter(|uri| {
+            server.pending.iter().any(|m| {
+                m["method"] == "textDocument/publishDiagnostics"
+                    && m["params"]["uri"] == uri.as_str()
+            })
+        })
+        .count();
+    assert!(
+        published_first < 3,
+        "the hover waited for {published_first} analyses"
+    );
     for uri in &uris {
         server.diagnostics(uri, 1);
     }

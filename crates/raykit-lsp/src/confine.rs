@@ -74,12 +74,20 @@ impl ReadPolicy {
         self.anywhere || self.allowed.iter().any(|folder| real.starts_with(folder))
     }
 
-    /// Reads the file at `path` if the policy allows it. A link could be
-    /// swapped in between the check and the opening, so on Linux the file
-    /// actually opened is asked of the kernel and checked again.
+    /// Reads the file at `path` if the policy allows it and it is a
+    /// regular file: a FIFO would block the analysis and a device such as
+    /// `/dev/zero` never ends. A link could be swapped in between the
+    /// check and the opening, so on Linux the file actually opened is
+    /// asked of the kernel and checked again.
     fn read(&self, path: &Path) -> io::Result<Vec<u8>> {
         use std::io::Read as _;
         let real = self.check(path)?;
+        if !std::fs::metadata(&real)?.is_file() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "it is not a regular file",
+            ));
+        }
         let mut file = std::fs::File::open(&real)?;
         #[cfg(target_os = "linux")]
         {
@@ -216,5 +224,8 @@ mod tests {
         assert!(widened.check(&inside.path().join("link.ray")).is_ok());
         let anywhere = ReadPolicy::new([], None, true);
         assert!(anywhere.check(&outside.path().join("secret.ray")).is_ok());
+        // Allowed, but endless: refused without reading.
+        let device = ConfinedLoader(&anywhere).load(Path::new("/dev/zero"));
+        assert_eq!(device.unwrap_err().kind(), io::ErrorKind::InvalidInput);
     }
 }
