@@ -109,6 +109,10 @@ fn keyword<'s>(text: &'static str) -> impl Parser<'s, Tokens<'s>, T, Extra<'s>> 
     one_of(spellings)
 }
 
+/// The numbers of a flat triangle; longer runs (Phong triangles, polygons)
+/// are rarer.
+const TYPICAL_LONGEST_RUN: usize = 9;
+
 const COLOR: &str = "a colour: r g b";
 const INTENSITY: &str = "a grey level or an r g b colour";
 
@@ -129,7 +133,9 @@ impl<'s> Grammar<'s> {
         let c = self.c;
         let paren = paren_argument(c).boxed();
         custom(move |inp: &mut Input<'s, '_>| {
-            let mut args = Vec::new();
+            // Room for the longest common run (a triangle's nine numbers)
+            // at once, instead of growing through 4, 8 and 16.
+            let mut args = Vec::with_capacity(limit.min(TYPICAL_LONGEST_RUN));
             while args.len() < limit {
                 let at = here(inp);
                 let (value, end) = match inp.peek() {
@@ -683,19 +689,29 @@ impl<'s> Grammar<'s> {
         signature: Signature,
         make: fn(&mut Args) -> Primitive,
     ) -> P<'s, ObjectKind> {
-        keyword(signature.keyword)
-            .ignore_then(self.optional_surface())
-            .then(self.args())
-            .validate(move |(surface, args), e, emitter| {
-                match check(signature, args, e.span(), emitter) {
-                    Some(mut args) => ObjectKind::Primitive {
-                        surface,
-                        primitive: make(&mut args),
-                    },
-                    None => ObjectKind::Invalid { surface },
+        let keyword = keyword(signature.keyword);
+        let surface = self.optional_surface();
+        let args = self.args();
+        // One step instead of a chain of combinators: in a scene of many
+        // small objects, the chain's own calls cost as much as the reading.
+        custom(move |inp: &mut Input<'s, '_>| {
+            let start = here(inp);
+            inp.parse(&keyword)?;
+            let surface = inp.parse(&surface)?;
+            let args = inp.parse(&args)?;
+            let written = SimpleSpan::from(start..here(inp));
+            Ok(match signature.mismatch(args.len()) {
+                Some(message) => {
+                    inp.emit(Rich::custom(written, message));
+                    ObjectKind::Invalid { surface }
                 }
+                None => ObjectKind::Primitive {
+                    surface,
+                    primitive: make(&mut Args(args.into_iter())),
+                },
             })
-            .boxed()
+        })
+        .boxed()
     }
 
     /// `[Surface] NAME`: two names are a surface and a name, one is a name.
