@@ -634,3 +634,18 @@ pub enum MappingKind {
     Cylindrical,
     Planar,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A large scene is a vector of items, nearly all instances: these
+    /// sizes are most of the check's peak memory (see the README's
+    /// benchmarks), so growing them must be a decision.
+    #[test]
+    fn the_tree_stays_narrow() {
+        assert_eq!(std::mem::size_of::<Item>(), 48);
+        assert_eq!(std::mem::size_of::<Instance>(), 160);
+        assert_eq!(std::mem::size_of::<Primitive>(), 24);
+    }
+}
