@@ -709,6 +709,12 @@ fn hostile_numbers_do_not_panic() {
         "polygon 0 0 0 0 0 0 0 0 0",
         "fov 0 eyep 0 0 0 lookp 0 0 0 sphere 1 0 0 0",
         "maxdepth 100000 surface m reflect 1 specular 1 1 1 sphere 1 0 0 0 sphere 1 0 -3 0",
+        "sphere 1 0 0 0 texture cloud 1 0 2 1000000000 0 0 0",
+        "sphere 1 0 0 0 texture sky 0 0 0 5 1 1 texture gloss -1e308",
+        "sphere 1 0 0 0 texture windy 1e308 1e308 1e308 1e308 99 1e308 1e308 1",
+        "sphere 1 0 0 0 texture fbm 0 1 0 0 100 0 texture fbmbump 1e308 1 0 1e308 9",
+        "atmosphere mist 1 1 1 0 0 0 0 0 fogdeck 0 0 0 0 0 0 -5 1 1 1 0 0 0 sphere 1 0 0 0",
+        "atmosphere mist 1 1 1 1e308 1e308 1e308 1e308 1e-308 sphere 1 0 0 0",
     ] {
         let options = RenderOptions {
             size: Some([6, 6]),

@@ -458,6 +458,8 @@ impl Cloud {
         let density = ((self.maxval + noise::fbm(p, self.omega, self.lambda, self.octaves)) * 0.5
             / self.maxval)
             .clamp(0.0, 1.0);
+        // An H of 0 makes rayshade's maxval infinite and the sample NaN.
+        let density = if density.is_nan() { 0.0 } else { density };
         let limb = limb(origin, direction);
         let transp = (1.0 - (density - self.cthresh - self.range * (1.0 - limb)) / self.transcale)
             .clamp(0.0, 1.0);
