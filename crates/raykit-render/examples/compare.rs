@@ -34,8 +34,8 @@ fn main() {
     if let Some(only) = std::env::args().nth(2) {
         names.retain(|n| *n == only);
     }
-    println!("| scene | mean error (16 x 16) | ms | not drawn |");
-    println!("| --- | --- | --- | --- |");
+    println!("| scene | mean error (16 x 16) | ms |");
+    println!("| --- | --- | --- |");
     for name in names {
         let mut options = AnalysisOptions::default();
         options.build.convention = Convention::Rayshade4;
@@ -56,7 +56,7 @@ fn main() {
         let rendered = match render(&analysis.scene.scene, &render_options, &|_, _| {}) {
             Ok(rendered) => rendered,
             Err(err) => {
-                println!("| {name} | error: {err} | | |");
+                println!("| {name} | error: {err} | |");
                 continue;
             }
         };
@@ -66,16 +66,7 @@ fn main() {
             .expect("reference")
             .to_rgb8();
         let score = mean_error(&(&ours).into(), &(&reference).into(), 16);
-        let notes: Vec<String> = rendered
-            .diagnostics
-            .iter()
-            .map(|d| {
-                d.message
-                    .trim_start_matches("raykit's renderer does not draw ")
-                    .to_owned()
-            })
-            .collect();
-        println!("| {name} | {score:.3} | {ms:.0} | {} |", notes.join(", "));
+        println!("| {name} | {score:.3} | {ms:.0} |");
         if let Some(dir) = &out_dir {
             let _ = std::fs::create_dir_all(dir);
             ours.save(dir.join(format!("{name}.png")))
