@@ -149,6 +149,7 @@ fn settings(config: Option<&Path>, base: &AnalysisOptions) -> Result<Settings, V
 pub fn with_config(base: &AnalysisOptions, loaded: &LoadedConfig) -> AnalysisOptions {
     let mut options = base.clone();
     options.preprocess = loaded.preprocess_options();
+    options.build.max_nesting = loaded.nesting_depth();
     options
         .preprocess
         .include_dirs

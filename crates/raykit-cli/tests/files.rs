@@ -381,6 +381,11 @@ fn each_limit_is_set_in_raykit_toml_and_named_when_hit() {
     );
     write(dir.path(), "big.ray", &"sphere 1 0 0 0\n".repeat(100));
     write(dir.path(), "includes-big.ray", "#include \"big.ray\"\n");
+    write(
+        dir.path(),
+        "nested.ray",
+        "list list list sphere 1 0 0 0 end end end\n",
+    );
     for (limits, scene, said) in [
         (
             "include-depth = 1",
@@ -401,6 +406,11 @@ fn each_limit_is_set_in_raykit_toml_and_named_when_hit() {
             "file-size = 1000",
             "big.ray",
             "big.ray is 1500 bytes, more than the file size limit (1000 bytes, `limits.file-size` in raykit.toml); it is not read",
+        ),
+        (
+            "nesting-depth = 2",
+            "nested.ray",
+            "nesting depth limit (2, `limits.nesting-depth` in raykit.toml)",
         ),
     ] {
         write(dir.path(), "raykit.toml", &format!("[limits]\n{limits}\n"));

@@ -21,6 +21,7 @@
 //! include-depth = 64
 //! expansion-tokens = 50000000
 //! file-size = 268435456       # bytes
+//! nesting-depth = 10000       # objects inside objects; at most 10000
 //! max-pixels = 67108864
 //! render-time = 600           # seconds
 //! ```
@@ -34,6 +35,7 @@ use std::time::Duration;
 
 use raykit_diagnostics::Diagnostic;
 use raykit_preprocessor::{Limits, Options as PreprocessOptions};
+use raykit_scene::objects::MAX_NESTING;
 use raykit_span::{FileId, SourceDb, SourceFile, Span};
 use serde::{Deserialize, Deserializer};
 
@@ -90,6 +92,9 @@ pub struct LimitsConfig {
     /// The largest scene or included file read, in bytes.
     #[serde(deserialize_with = "file_size")]
     pub file_size: Option<u64>,
+    /// How deep objects may nest (aggregates and instances).
+    #[serde(deserialize_with = "nesting_depth")]
+    pub nesting_depth: Option<u32>,
     /// The largest image `raykit render` draws, in pixels.
     pub max_pixels: Option<u64>,
     /// How long `raykit render` may take, in seconds.
@@ -108,6 +113,16 @@ fn file_size<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<u64>, 
         )));
     }
     Ok(Some(bytes))
+}
+
+fn nesting_depth<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<u32>, D::Error> {
+    let depth = u32::deserialize(deserializer)?;
+    if depth == 0 || depth > MAX_NESTING {
+        return Err(serde::de::Error::custom(format!(
+            "nesting-depth is from 1 to {MAX_NESTING}: raykit's tools walk the object tree recursively"
+        )));
+    }
+    Ok(Some(depth))
 }
 
 fn seconds<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<Duration>, D::Error> {
@@ -194,6 +209,11 @@ impl LoadedConfig {
             include_dirs: self.include_dirs(),
             limits: self.preprocess_limits(),
         }
+    }
+
+    /// How deep objects may nest.
+    pub fn nesting_depth(&self) -> u32 {
+        self.config.limits.nesting_depth.unwrap_or(MAX_NESTING)
     }
 
     /// The largest image `raykit render` draws.
@@ -311,6 +331,7 @@ use-tabs = true
 include-depth = 200
 expansion-tokens = 1000
 file-size = 4096
+nesting-depth = 50
 max-pixels = 100
 render-time = 2.5
 "#,
@@ -333,6 +354,7 @@ render-time = 2.5
         );
         assert_eq!(loaded.max_pixels(), 100);
         assert_eq!(loaded.render_time(), Duration::from_millis(2500));
+        assert_eq!(loaded.nesting_depth(), 50);
     }
 
     #[test]
@@ -341,6 +363,7 @@ render-time = 2.5
         assert_eq!(loaded.preprocess_limits(), Limits::default());
         assert_eq!(loaded.max_pixels(), DEFAULT_MAX_PIXELS);
         assert_eq!(loaded.render_time(), DEFAULT_RENDER_TIME);
+        assert_eq!(loaded.nesting_depth(), MAX_NESTING);
         let whole = parse("[limits]\nrender-time = 30\n", FileId(0)).unwrap();
         assert_eq!(whole.limits.render_time, Some(Duration::from_secs(30)));
     }
@@ -364,6 +387,11 @@ render-time = 2.5
                 "at most 4294967295",
             ),
             ("[limits]\ninclude-depth = -1\n", "-1", ""),
+            (
+                "[limits]\nnesting-depth = 20000\n",
+                "20000",
+                "from 1 to 10000",
+            ),
         ] {
             let error = parse(text, FileId(0)).unwrap_err();
             assert_eq!(&text[error.span.range()], value, "{text}");

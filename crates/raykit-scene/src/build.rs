@@ -20,6 +20,7 @@ pub(crate) struct Builder {
     pub scope: Scope,
     pub diagnostics: Vec<Diagnostic>,
     pub scene: Scene,
+    pub max_nesting: u32,
     /// Scratch space for compiling and running expressions.
     ops: Vec<Op>,
     stack: Vec<f64>,
@@ -32,6 +33,7 @@ impl Builder {
             scope: Scope::default(),
             diagnostics: Vec::new(),
             scene: Scene::new(options),
+            max_nesting: options.max_nesting.min(crate::objects::MAX_NESTING),
             ops: Vec::new(),
             stack: Vec::new(),
         }

@@ -100,11 +100,25 @@ pub use surfaces::{Attribute, Surface, SurfaceAttributes, SurfaceId, SurfaceOrig
 pub use textures::{Texture, TextureKind};
 pub use transform::{StepKind, Transform, TransformStep};
 
-#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub struct BuildOptions {
     /// The frame whose moment animated values are evaluated at.
     pub frame: u32,
     pub convention: Convention,
+    /// The deepest nesting of objects kept; deeper objects are left out
+    /// with an error. At most [`objects::MAX_NESTING`], which consumers
+    /// rely on when they recurse over the tree.
+    pub max_nesting: u32,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions {
+            frame: 0,
+            convention: Convention::default(),
+            max_nesting: objects::MAX_NESTING,
+        }
+    }
 }
 
 #[derive(Clone, Debug)]

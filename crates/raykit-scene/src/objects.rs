@@ -510,7 +510,7 @@ impl Builder {
         let object = &instance.object;
         let (kind, depth_below) = match &object.kind {
             ObjectKind::Aggregate(aggregate) => {
-                if blocks.len() as u32 >= MAX_NESTING {
+                if blocks.len() as u32 >= self.max_nesting {
                     self.too_deep(object.keyword);
                     return;
                 }
@@ -627,7 +627,7 @@ impl Builder {
         let (kind, surface) = node?;
         let depth = depth_below + 1;
         // The world adds one more level above every object.
-        if depth >= MAX_NESTING {
+        if depth >= self.max_nesting {
             self.too_deep(instance.object.keyword);
             return None;
         }
@@ -684,7 +684,10 @@ impl Builder {
             Diagnostic::error(
                 "nesting-too-deep",
                 keyword,
-                format!("objects are nested more than {MAX_NESTING} deep here"),
+                format!(
+                    "objects are nested more than the nesting depth limit ({}, `limits.nesting-depth` in raykit.toml) here",
+                    self.max_nesting
+                ),
             )
             .with_note("raykit leaves out this object and everything in it"),
         );

@@ -66,8 +66,8 @@ fn an_empty_file_has_every_default() {
 #[test]
 fn the_program_convention_has_its_own_defaults() {
     let options = BuildOptions {
-        frame: 0,
         convention: Convention::Rayshade4,
+        ..BuildOptions::default()
     };
     let build = build(
         &file(vec![item(ItemKind::Screen {
@@ -477,6 +477,28 @@ fn csg_needs_two_operands() {
         vec![],
     )]);
     assert_eq!(codes(&build), ["csg-operand-count"]);
+}
+
+#[test]
+fn the_nesting_limit_can_be_lowered() {
+    let mut object = sphere(None, 1.0, [0.0; 3]);
+    for _ in 0..3 {
+        object = aggregate(Agg::List, vec![draw(object, vec![])]);
+    }
+    let options = BuildOptions {
+        max_nesting: 2,
+        ..BuildOptions::default()
+    };
+    let build = build(&file(vec![draw(object, vec![])]), &options);
+    let too_deep: Vec<_> = build
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == "nesting-too-deep")
+        .collect();
+    assert_eq!(too_deep.len(), 1);
+    assert!(too_deep[0]
+        .message
+        .contains("limit (2, `limits.nesting-depth`"));
 }
 
 #[test]

@@ -132,6 +132,7 @@ fn pipeline(text: String, convention: Convention) {
         &BuildOptions {
             frame: 3,
             convention,
+            ..BuildOptions::default()
         },
     );
     let scene = &built.scene;
