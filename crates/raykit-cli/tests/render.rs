@@ -174,28 +174,28 @@ fn outfile_is_used_only_when_asked() {
 }
 
 #[test]
-fn defines_reach_the_scene_and_undrawn_things_are_reported() {
+fn defines_reach_the_scene_being_rendered() {
     let dir = Dir::new();
+    // The heightfield's file is read only when the scene is drawn, so the
+    // render fails exactly when `-D BIG` reached the preprocessor.
     let scene = dir.file(
         "s.ray",
-        "#ifdef BIG\nsphere 1 0 0 0 texture sky 1 1 1 1 1 1\n#endif\n",
+        "#ifdef BIG\nheightfield nowhere.hf\n#endif\nsphere 1 0 0 0\n",
     );
     let out = dir.path("out.png");
-    let output = raykit(&[
-        &scene,
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "4x4",
-        "-D",
-        "BIG",
-    ]);
-    assert!(output.status.success(), "{}", text(&output));
+    let render = |defines: &[&str]| {
+        let out = out.to_str().unwrap();
+        raykit(&[&[scene.as_str(), "-o", out, "--size", "4x4"], defines].concat())
+    };
+    let output = render(&["-D", "BIG"]);
+    assert!(!output.status.success(), "{}", text(&output));
     assert!(
-        text(&output).contains("does not draw the `sky` texture"),
+        text(&output).contains("cannot find the heightfield `nowhere.hf`"),
         "{}",
         text(&output)
     );
+    let output = render(&[]);
+    assert!(output.status.success(), "{}", text(&output));
 }
 
 #[test]
