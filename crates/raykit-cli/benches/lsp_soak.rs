@@ -43,4 +43,13 @@ fn main() {
         last as f64 / first.max(1) as f64,
         mib(run.peak_kib),
     );
+    // The trend: the largest sample of each minute.
+    let minutes: Vec<String> = samples
+        .chunks(60)
+        .map(|minute| format!("{:.0}", mib(minute.iter().copied().max().unwrap_or(0))))
+        .collect();
+    println!(
+        "largest resident memory of each minute, MiB: {}",
+        minutes.join(", ")
+    );
 }
