@@ -2,7 +2,7 @@
 //! print every finding in the chosen format, sum up.
 
 use std::collections::HashMap;
-use std::io::{IsTerminal, Read, Write};
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::{Arc, Mutex};
@@ -70,7 +70,9 @@ enum Format {
 }
 
 enum Input {
-    Stdin(Vec<u8>),
+    /// Read when it is checked, with the limits of the configuration
+    /// that applies to the current folder.
+    Stdin,
     File(PathBuf),
 }
 
@@ -262,11 +264,7 @@ fn collect_inputs(paths: &[PathBuf], fix: bool) -> (Vec<Input>, Vec<String>) {
                 trouble.push("--fix cannot change standard input in place".to_owned());
                 continue;
             }
-            let mut bytes = Vec::new();
-            match std::io::stdin().read_to_end(&mut bytes) {
-                Ok(_) => inputs.push(Input::Stdin(bytes)),
-                Err(err) => trouble.push(format!("cannot read standard input: {err}")),
-            }
+            inputs.push(Input::Stdin);
         } else if path.is_dir() {
             let walk = walkdir::WalkDir::new(path)
                 .sort_by_file_name()
@@ -304,11 +302,11 @@ fn check_one(
 ) -> Outcome {
     let mut outcome = Outcome::default();
     let (name, path, stdin) = match input {
-        Input::Stdin(bytes) => {
+        Input::Stdin => {
             let cwd = std::env::current_dir().ok().map(|dir| dir.join("<stdin>"));
-            ("<stdin>".to_owned(), cwd, Some(bytes))
+            ("<stdin>".to_owned(), cwd, true)
         }
-        Input::File(path) => (path.display().to_string(), Some(path), None),
+        Input::File(path) => (path.display().to_string(), Some(path), false),
     };
     let settings = configs.for_scene(path.as_deref(), base);
     let settings = match &*settings {
@@ -318,19 +316,18 @@ fn check_one(
             return outcome;
         }
     };
-    let mut analysis = match (stdin, &path) {
-        (Some(bytes), _) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
-        (None, Some(file)) => {
-            let limit = settings.options.preprocess.limits.max_file_size;
-            match crate::files::read_scene(file, limit) {
-                Ok(bytes) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
-                Err(problem) => {
-                    outcome.trouble.push(problem);
-                    return outcome;
-                }
-            }
+    let limit = settings.options.preprocess.limits.max_file_size;
+    let bytes = match (stdin, &path) {
+        (true, _) => crate::files::read_stdin(limit),
+        (false, Some(file)) => crate::files::read_scene(file, limit),
+        (false, None) => return outcome,
+    };
+    let mut analysis = match bytes {
+        Ok(bytes) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
+        Err(problem) => {
+            outcome.trouble.push(problem);
+            return outcome;
         }
-        (None, None) => return outcome,
     };
     // Standard input is not a file to fix in place.
     let path = path.filter(|_| name != "<stdin>");

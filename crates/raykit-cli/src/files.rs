@@ -27,27 +27,46 @@ pub fn file_size_limit(limit: u64) -> String {
 /// without reading it (a file that grows while it is read is cut off one
 /// byte past the limit, so the refusal still holds).
 pub fn read_scene(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
-    let cannot_read = |err: io::Error| format!("cannot read {}: {err}", path.display());
+    let name = path.display().to_string();
+    let cannot_read = |err: io::Error| format!("cannot read {name}: {err}");
     let file = std::fs::File::open(path).map_err(cannot_read)?;
-    let too_large = |size: u64| {
-        format!(
-            "{} is {size} bytes, more than {}; it is not read",
-            path.display(),
-            file_size_limit(limit)
-        )
-    };
     let size = file.metadata().map_err(cannot_read)?.len();
     if size > limit {
-        return Err(too_large(size));
+        return Err(too_large(&name, Some(size), limit));
     }
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(limit.saturating_add(1))
+    read_at_most(file, &name, size, limit)
+}
+
+/// Reads standard input, giving up one byte past `limit` (a pipe has no
+/// size to look at first).
+pub fn read_stdin(limit: u64) -> Result<Vec<u8>, String> {
+    read_at_most(io::stdin().lock(), "standard input", 0, limit)
+}
+
+fn read_at_most(
+    source: impl Read,
+    name: &str,
+    expected: u64,
+    limit: u64,
+) -> Result<Vec<u8>, String> {
+    let mut bytes = Vec::with_capacity(expected as usize);
+    source
+        .take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
-        .map_err(cannot_read)?;
+        .map_err(|err| format!("cannot read {name}: {err}"))?;
     if bytes.len() as u64 > limit {
-        return Err(too_large(bytes.len() as u64));
+        return Err(too_large(name, None, limit));
     }
     Ok(bytes)
+}
+
+/// `size` is `None` when the reading stopped at the limit.
+fn too_large(name: &str, size: Option<u64>, limit: u64) -> String {
+    let limit = file_size_limit(limit);
+    match size {
+        Some(size) => format!("{name} is {size} bytes, more than {limit}; it is not read"),
+        None => format!("{name} is larger than {limit}; it is not read"),
+    }
 }
 
 /// Replaces the file at `path` (through a symlink: its target) with

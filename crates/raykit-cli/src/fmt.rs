@@ -2,7 +2,7 @@
 //! formatted, or show the diff. The style and its guarantees are
 //! raykit-fmt's; this is files, options and exit codes.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -100,14 +100,10 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
         path.to_path_buf()
     };
     let config = config_for(&located_at)?;
+    let limit = config.preprocess_limits().max_file_size;
     let (name, bytes) = if from_stdin {
-        let mut bytes = Vec::new();
-        std::io::stdin()
-            .read_to_end(&mut bytes)
-            .map_err(|err| format!("cannot read standard input: {err}"))?;
-        ("<stdin>".to_owned(), bytes)
+        ("<stdin>".to_owned(), crate::files::read_stdin(limit)?)
     } else {
-        let limit = config.preprocess_limits().max_file_size;
         let bytes = crate::files::read_scene(path, limit)?;
         (path.display().to_string(), bytes)
     };

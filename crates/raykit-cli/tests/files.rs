@@ -454,3 +454,32 @@ fn an_unknown_limit_is_an_error() {
         assert!(stderr(&output).contains("include-dept"), "{output:?}");
     }
 }
+
+#[test]
+fn standard_input_is_read_up_to_the_file_size_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "raykit.toml", "[limits]\nfile-size = 1000\n");
+    let scene = "sphere 1 0 0 0\n".repeat(100);
+    for command in [&["check", "-"][..], &["fmt", "-"][..]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_raykit"))
+            .args(command)
+            .current_dir(dir.path())
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut input = child.stdin.take().unwrap();
+        // The reader stops at the limit, so the rest may meet a closed pipe.
+        let _ = std::io::Write::write_all(&mut input, scene.as_bytes());
+        drop(input);
+        let output = child.wait_with_output().unwrap();
+        assert_eq!(output.status.code(), Some(2), "{command:?}: {output:?}");
+        assert!(
+            stderr(&output).contains(
+                "standard input is larger than the file size limit (1000 bytes, `limits.file-size` in raykit.toml)"
+            ),
+            "{command:?}: {output:?}"
+        );
+    }
+}
