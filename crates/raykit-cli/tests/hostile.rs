@@ -153,7 +153,7 @@ fn nested_lists_stop_at_the_nesting_limit() {
     );
     let run = Scenes::new().write("lists.ray", scene).check("lists.ray");
     run.assert_exit(1);
-    run.assert_says("[nesting-too-deep] Error: objects are nested more than 10000 deep");
+    run.assert_says("[nesting-too-deep] Error: objects are nested more than the nesting depth limit (10000, `limits.nesting-depth` in raykit.toml)");
     // The world is the first level, and line 3 opens the first list: the
     // 10,000th list, on line 10,002, is the first one too deep.
     run.assert_says("lists.ray:10002:1");
