@@ -766,6 +766,10 @@ impl Torus {
 /// `strength * (1 - r^2/R^2)^2` within its radius R, a quartic along a ray,
 /// so between the points where the ray enters or leaves an element the sum
 /// is one quartic to solve.
+/// How many of a blob's elements a ray keeps its quartics for, on the
+/// stack.
+const BLOB_CACHE: usize = 16;
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Blob {
     threshold: f64,
@@ -816,6 +820,17 @@ impl Blob {
     }
 
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        // Each element's interval and quartic along the ray, worked out
+        // once for the first BLOB_CACHE elements rather than twice per
+        // segment (later ones, in large blobs, are worked out each time).
+        let mut cache = [None; BLOB_CACHE];
+        for (slot, e) in cache.iter_mut().zip(self.elements.iter()) {
+            *slot = self.along(e, ray);
+        }
+        let along = |i: usize| match cache.get(i) {
+            Some(cached) => *cached,
+            None => self.along(&self.elements[i], ray),
+        };
         // Walk the segments between consecutive entry and exit points; no
         // list of them is kept, so the next one is found by a scan.
         let mut start = t_min;
@@ -824,8 +839,8 @@ impl Blob {
                 return None;
             }
             let mut end = t_max;
-            for e in self.elements.iter() {
-                if let Some(([enter, leave], _)) = self.along(e, ray) {
+            for i in 0..self.elements.len() {
+                if let Some(([enter, leave], _)) = along(i) {
                     for t in [enter, leave] {
                         if t > start && t < end {
                             end = t;
@@ -835,8 +850,8 @@ impl Blob {
             }
             let middle = 0.5 * (start + end);
             let mut sum = [-self.threshold, 0.0, 0.0, 0.0, 0.0];
-            for e in self.elements.iter() {
-                if let Some(([enter, leave], q)) = self.along(e, ray) {
+            for i in 0..self.elements.len() {
+                if let Some(([enter, leave], q)) = along(i) {
                     if enter <= middle && middle <= leave {
                         for (total, c) in sum.iter_mut().zip(q) {
                             *total += c;
