@@ -360,6 +360,24 @@ pub struct Aggregate {
     pub end: Option<Span>,
 }
 
+/// Nested aggregates are taken apart one by one: dropping them as a
+/// whole would recurse once per level, and a scene may nest thousands.
+impl Drop for Aggregate {
+    fn drop(&mut self) {
+        let mut pending = std::mem::take(&mut self.items);
+        while let Some(mut item) = pending.pop() {
+            let instance = match &mut item.kind {
+                ItemKind::Instance(instance) => &mut **instance,
+                ItemKind::NameDef(definition) => &mut definition.instance,
+                _ => continue,
+            };
+            if let ObjectKind::Aggregate(aggregate) = &mut instance.object.kind {
+                pending.append(&mut aggregate.items);
+            }
+        }
+    }
+}
+
 #[derive(Clone, PartialEq, Debug)]
 pub enum AggregateKind {
     List,

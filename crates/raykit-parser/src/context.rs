@@ -1,6 +1,8 @@
 //! What the grammar needs to know about the token stream beyond kinds:
 //! each token's text and where the user sees it.
 
+use std::cell::Cell;
+
 use chumsky::span::SimpleSpan;
 use raykit_lexer::TokenKind;
 use raykit_preprocessor::{PpToken, Preprocessed};
@@ -12,6 +14,10 @@ pub(crate) struct TokenContext<'a> {
     pub db: &'a SourceDb,
     /// A zero-width span at the end of the root file, for "found the end".
     pub end_of_input: Span,
+    /// How many expressions the parser is inside of right now.
+    pub expression_depth: Cell<u32>,
+    /// How many aggregates the parser is inside of right now.
+    pub aggregate_depth: Cell<u32>,
 }
 
 impl<'a> TokenContext<'a> {

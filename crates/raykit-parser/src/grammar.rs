@@ -109,6 +109,32 @@ fn keyword<'s>(text: &'static str) -> impl Parser<'s, Tokens<'s>, T, Extra<'s>> 
     one_of(spellings)
 }
 
+/// Aggregates nested deeper than this are skipped unread. The scene model
+/// leaves out (and reports) objects nested [`MAX_PARSED_NESTING`] - 1 deep
+/// at the latest, so nothing it would keep is lost; the parser recurses
+/// once per level, so it must not go on for ever.
+pub const MAX_PARSED_NESTING: u32 = 10_001;
+
+/// Skips an aggregate's items up to its own `end`, counting the
+/// aggregates opened inside it; gives them as empty.
+fn skip_aggregate_body<'s>(
+    c: &'s TokenContext<'s>,
+    inp: &mut Input<'s, '_>,
+) -> (Vec<Item>, Option<Span>) {
+    let mut open = 0_usize;
+    while let Some(kind) = inp.peek() {
+        let at = here(inp);
+        inp.skip();
+        match kind {
+            T::KwList | T::KwGrid | T::KwUnion | T::KwIntersect | T::KwDifference => open += 1,
+            T::KwEnd if open == 0 => return (Vec::new(), Some(c.site(at))),
+            T::KwEnd => open -= 1,
+            _ => {}
+        }
+    }
+    (Vec::new(), None)
+}
+
 /// The numbers of a flat triangle; longer runs (Phong triangles, polygons)
 /// are rarer.
 const TYPICAL_LONGEST_RUN: usize = 9;
@@ -875,11 +901,21 @@ impl<'s> Grammar<'s> {
                 name: Box::new(name),
             })
             .boxed();
-        let body = item.repeated().collect::<Vec<_>>().then(
+        let items_and_end = item.repeated().collect::<Vec<_>>().then(
             just(T::KwEnd)
                 .map_with(move |_, e| c.span(e.span()))
                 .or_not(),
         );
+        let body = custom(move |inp: &mut Input<'s, '_>| {
+            let depth = c.aggregate_depth.get();
+            if depth >= MAX_PARSED_NESTING {
+                return Ok(skip_aggregate_body(c, inp));
+            }
+            c.aggregate_depth.set(depth + 1);
+            let body = inp.parse(&items_and_end);
+            c.aggregate_depth.set(depth);
+            body
+        });
         let aggregate = |keyword: T, kind: AggregateKind| {
             just(keyword)
                 .ignore_then(body.clone())

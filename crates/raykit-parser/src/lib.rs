@@ -11,6 +11,8 @@ mod grammar;
 mod items;
 mod number;
 
+use std::cell::Cell;
+
 use chumsky::Parser;
 use raykit_diagnostics::Diagnostic;
 use raykit_lexer::TokenKind;
@@ -34,6 +36,8 @@ pub fn parse(pre: &Preprocessed, db: &SourceDb, root: FileId) -> Parse {
         pre,
         db,
         end_of_input: Span::new(root, end, end),
+        expression_depth: Cell::new(0),
+        aggregate_depth: Cell::new(0),
     };
     let kinds: Vec<TokenKind> = pre.tokens.iter().map(|t| t.kind).collect();
     let (items, errors) = items::file(&context).parse(&kinds).into_output_errors();

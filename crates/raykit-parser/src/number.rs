@@ -22,8 +22,7 @@ pub(crate) fn value(text: &str) -> f64 {
 
 fn short_decimal(text: &str) -> Option<f64> {
     let bytes = text.as_bytes();
-    // 19 digits cannot overflow a u64.
-    if bytes.is_empty() || bytes.len() > 20 {
+    if bytes.is_empty() {
         return None;
     }
     let mut mantissa: u64 = 0;
@@ -31,7 +30,10 @@ fn short_decimal(text: &str) -> Option<f64> {
     for &byte in bytes {
         match byte {
             b'0'..=b'9' => {
-                mantissa = mantissa * 10 + u64::from(byte - b'0');
+                // Too many digits for a u64 is too many for the fast path.
+                mantissa = mantissa
+                    .checked_mul(10)?
+                    .checked_add(u64::from(byte - b'0'))?;
                 if let Some(count) = &mut fraction_digits {
                     *count += 1;
                 }
@@ -60,6 +62,8 @@ mod tests {
             ("1e3", 1000.0),
             ("2.5E-2", 0.025),
             ("12345678901234567890123", 1.2345678901234568e22),
+            ("18446744073709551617", 1.8446744073709552e19),
+            ("99999999999999999999.5", 1e20),
         ] {
             assert_eq!(value(text), expected, "{text}");
         }
@@ -69,8 +73,8 @@ mod tests {
     proptest! {
         #[test]
         fn the_fast_path_agrees_with_the_standard_parser(
-            whole in "[0-9]{0,12}",
-            fraction in proptest::option::of("[0-9]{0,14}"),
+            whole in "[0-9]{0,22}",
+            fraction in proptest::option::of("[0-9]{0,22}"),
         ) {
             let text = match &fraction {
                 Some(fraction) => format!("{whole}.{fraction}"),

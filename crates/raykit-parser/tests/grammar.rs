@@ -635,3 +635,79 @@ fn every_arity_error_is_caught() {
         );
     }
 }
+
+// Input nested far deeper than any scene needs: the parser answers with one
+// error that names the limit, in bounded memory, and the tree it builds can
+// be dropped on a small thread stack (the language server analyses on
+// threads of 2 MiB).
+
+const DEPTH: usize = 100_000;
+
+/// Parses and drops `text` on a thread with a 2 MiB stack; returns the
+/// messages.
+fn messages_on_a_small_stack(text: String) -> Vec<String> {
+    std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || parse_text(&text).messages())
+        .unwrap()
+        .join()
+        .expect("parsing and dropping overflowed a 2 MiB stack")
+}
+
+#[test]
+fn every_way_of_nesting_an_expression_meets_the_limit() {
+    let open = "(".repeat(DEPTH);
+    let close = ")".repeat(DEPTH);
+    let ones = vec!["1"; DEPTH];
+    for (how, expression) in [
+        ("parentheses", format!("({open}1{close})")),
+        ("calls", format!("({}1{close})", "sin(".repeat(DEPTH))),
+        ("a sum", format!("({})", ones.join("+"))),
+        ("powers", format!("({})", ones.join("^"))),
+        ("signs", format!("({}1)", "-".repeat(DEPTH))),
+    ] {
+        let messages = messages_on_a_small_stack(format!("sphere {expression} 0 0 0\n"));
+        assert_eq!(
+            messages,
+            ["this expression nests more than 256 deep, the most raykit reads"],
+            "{how}"
+        );
+    }
+}
+
+#[test]
+fn expressions_up_to_the_limit_are_read() {
+    let depth = 200;
+    let text = format!("sphere {}1{} 0 0 0\n", "(".repeat(depth), ")".repeat(depth));
+    assert_eq!(messages_on_a_small_stack(text), Vec::<String>::new());
+}
+
+#[test]
+fn aggregates_nested_past_the_parsers_limit_are_skipped_to_their_end() {
+    let text = format!(
+        "{}sphere 1 0 0 0\n{}sphere 2 0 0 0\n",
+        "list\n".repeat(DEPTH),
+        "end\n".repeat(DEPTH)
+    );
+    // The scene model reports objects nested this deep; the parser only
+    // has to stop descending and find the object after them.
+    assert_eq!(
+        messages_on_a_small_stack(text.clone()),
+        Vec::<String>::new()
+    );
+    let parsed = std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || {
+            let parsed = parse_text(&text);
+            let last = parsed.items().last().map(|item| item.kind.clone());
+            (parsed.items().len(), last)
+        })
+        .unwrap()
+        .join()
+        .unwrap();
+    assert_eq!(parsed.0, 2);
+    let Some(ItemKind::Instance(instance)) = parsed.1 else {
+        panic!("the sphere after the lists: {:?}", parsed.1)
+    };
+    assert!(matches!(instance.object.kind, ObjectKind::Primitive { .. }));
+}
