@@ -160,6 +160,21 @@ fn nested_lists_stop_at_the_nesting_limit() {
 }
 
 #[test]
+fn nested_parentheses_stop_at_the_expression_depth_limit() {
+    let depth = 100_000;
+    let scene = format!(
+        "{STAGE}sphere {}1{} 0 0 0\n",
+        "(".repeat(depth),
+        ")".repeat(depth)
+    );
+    let run = Scenes::new().write("parens.ray", scene).check("parens.ray");
+    run.assert_exit(1);
+    run.assert_says(
+        "[syntax] Error: this expression nests more than 256 deep, the most raykit reads",
+    );
+}
+
+#[test]
 fn an_exponential_macro_stops_at_the_expansion_budget() {
     // Each macro is two of the one before: L40 would be 2^40 tokens.
     let mut scene = format!("{STAGE}#define L0 1\n");
