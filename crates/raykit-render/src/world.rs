@@ -86,9 +86,6 @@ pub struct Csg {
     pub op: CsgOp,
     pub bounds: Option<Aabb>,
     pub operands: [Object; 2],
-    /// Which of the [`Walks`] of its outermost CSG object's query is its
-    /// own (numbered by [`Object::number_walks`]).
-    slot: u32,
 }
 
 /// A hit in world space.
@@ -109,17 +106,6 @@ impl Object {
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
         match self {
             Object::Leaf(leaf) => leaf.hit(ray, t_min, t_max),
-            // A new query: the walks of the last are stale.
-            _ => WALKS.with_borrow_mut(|walks| {
-                walks.generation += 1;
-                self.hit_in(ray, t_min, t_max, walks)
-            }),
-        }
-    }
-
-    fn hit_in(&self, ray: &Ray, t_min: f64, t_max: f64, walks: &mut Walks) -> Option<Hit> {
-        match self {
-            Object::Leaf(leaf) => leaf.hit(ray, t_min, t_max),
             Object::Group(group) => {
                 if !may_hit(&group.bounds, ray, t_min, t_max) {
                     return None;
@@ -127,27 +113,13 @@ impl Object {
                 let mut nearest: Option<Hit> = None;
                 for member in group.members.iter() {
                     let limit = nearest.map_or(t_max, |h| h.t);
-                    if let Some(hit) = member.hit_in(ray, t_min, limit, walks) {
+                    if let Some(hit) = member.hit(ray, t_min, limit) {
                         nearest = Some(hit);
                     }
                 }
                 nearest
             }
-            Object::Csg(csg) => csg.hit(ray, t_min, t_max, walks),
-        }
-    }
-
-    /// Numbers the CSG objects of this tree from `next`, each the index of
-    /// its walk.
-    fn number_walks(&mut self, next: &mut u32) {
-        match self {
-            Object::Leaf(_) => {}
-            Object::Group(group) => group.members.iter_mut().for_each(|m| m.number_walks(next)),
-            Object::Csg(csg) => {
-                csg.slot = *next;
-                *next += 1;
-                csg.operands.iter_mut().for_each(|o| o.number_walks(next));
-            }
+            Object::Csg(csg) => csg.hit(ray, t_min, t_max),
         }
     }
 
@@ -183,7 +155,6 @@ impl Csg {
             op,
             bounds,
             operands,
-            slot: 0,
         }
     }
 }
@@ -217,61 +188,10 @@ impl Leaf {
     }
 }
 
-/// Whether the first crossing ahead leaves the object: whether the ray is
-/// inside it now.
-fn leaving(ray: &Ray, hit: &Option<Hit>) -> bool {
-    hit.is_some_and(|h| h.normal.dot(ray.direction) > 0.0)
-}
-
 /// The next distance to look beyond a hit at `t`, so that it is not found
 /// again.
 fn beyond(t: f64) -> f64 {
     t + 1e-9 * (1.0 + t.abs())
-}
-
-/// Where a CSG object's walk along the ray of the current query has got
-/// to. The walk of a parent asks an operand again just past each of its
-/// crossings, and a list asks all of its members again: a nested CSG
-/// object then goes on from where it stopped, or gives its last answer
-/// again, instead of walking from the start.
-#[derive(Clone, Copy, Debug)]
-struct Walk {
-    /// Of the query the walk belongs to; another's is stale.
-    generation: u64,
-    /// Each operand's first crossing beyond the last one followed.
-    next: [Option<Hit>; 2],
-    /// The operand whose `next` is still to be asked for (beyond `last`):
-    /// asked only if the walk goes on.
-    pending: Option<usize>,
-    inside: [bool; 2],
-    /// Every crossing up to here has been followed.
-    last: f64,
-    /// The last answer and where its query started: the answer to any
-    /// query that starts between the two.
-    answer: Option<(f64, Hit)>,
-}
-
-impl Walk {
-    const STALE: Walk = Walk {
-        generation: 0,
-        next: [None; 2],
-        pending: None,
-        inside: [false; 2],
-        last: f64::INFINITY,
-        answer: None,
-    };
-}
-
-/// The walks of one query, by [`Csg::slot`]; kept per thread so that a
-/// ray allocates nothing once the vector has grown.
-#[derive(Default)]
-struct Walks {
-    generation: u64,
-    states: Vec<Walk>,
-}
-
-thread_local! {
-    static WALKS: std::cell::RefCell<Walks> = std::cell::RefCell::default();
 }
 
 impl Csg {
@@ -279,90 +199,47 @@ impl Csg {
     /// the first at which the combination's inside-ness changes. Whether
     /// the ray starts inside an operand is read from its first crossing:
     /// leaving (normal along the ray) means inside.
-    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, walks: &mut Walks) -> Option<Hit> {
+    fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
         // Only the first crossing needs the whole ray (for inside-ness);
         // a ray that misses the bounds meets no crossing at all.
         if !may_hit(&self.bounds, ray, t_min, f64::INFINITY) {
             return None;
         }
-        let slot = self.slot as usize;
-        if walks.states.len() <= slot {
-            walks.states.resize(slot + 1, Walk::STALE);
-        }
-        let mut walk = walks.states[slot];
-        let current = walk.generation == walks.generation;
-        if let Some((asked, hit)) = walk.answer.filter(|_| current) {
-            if asked <= t_min && t_min < hit.t {
-                return (hit.t < t_max).then_some(hit);
-            }
-        }
-        let resumed = current && t_min >= walk.last;
-        if !resumed {
-            let [a, b] = &self.operands;
-            let next = [
-                a.hit_in(ray, t_min, f64::INFINITY, walks),
-                b.hit_in(ray, t_min, f64::INFINITY, walks),
-            ];
-            walk = Walk {
-                generation: walks.generation,
-                next,
-                pending: None,
-                inside: next.map(|hit| leaving(ray, &hit)),
-                last: t_min,
-                answer: None,
-            };
-        }
-        if resumed {
-            // Read inside-ness afresh, as a walk started here would: a
-            // crossing lost at a seam (two within `beyond`) then upsets
-            // only the step where it was lost.
-            if let Some(i) = walk.pending.take() {
-                walk.next[i] =
-                    self.operands[i].hit_in(ray, beyond(walk.last), f64::INFINITY, walks);
-            }
-            walk.inside = walk.next.map(|hit| leaving(ray, &hit));
-        }
-        let found = self.follow(&mut walk, ray, t_min, t_max, walks);
-        walks.states[slot] = walk;
-        found
-    }
-
-    fn follow(
-        &self,
-        walk: &mut Walk,
-        ray: &Ray,
-        t_min: f64,
-        t_max: f64,
-        walks: &mut Walks,
-    ) -> Option<Hit> {
+        let [a, b] = &self.operands;
+        let mut next_a = a.hit(ray, t_min, f64::INFINITY);
+        let mut next_b = b.hit(ray, t_min, f64::INFINITY);
+        let leaving = |hit: &Option<Hit>| hit.is_some_and(|h| h.normal.dot(ray.direction) > 0.0);
+        let mut in_a = leaving(&next_a);
+        let mut in_b = leaving(&next_b);
         for _ in 0..MAX_CSG_STEPS {
-            if let Some(i) = walk.pending.take() {
-                walk.next[i] =
-                    self.operands[i].hit_in(ray, beyond(walk.last), f64::INFINITY, walks);
-            }
-            let before = self.op.combine(walk.inside[0], walk.inside[1]);
-            let i = match walk.next {
-                [None, None] => return None,
-                [Some(ha), Some(hb)] => usize::from(ha.t > hb.t),
-                [Some(_), None] => 0,
-                [None, Some(_)] => 1,
+            let before = self.op.combine(in_a, in_b);
+            let from_a = match (&next_a, &next_b) {
+                (None, None) => return None,
+                (Some(ha), Some(hb)) => ha.t <= hb.t,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
             };
-            let mut hit = walk.next[i].expect("chosen above");
+            let hit = if from_a { next_a } else { next_b }.expect("chosen above");
             if hit.t >= t_max {
                 return None;
             }
-            walk.inside[i] = !walk.inside[i];
-            walk.last = hit.t;
-            walk.pending = Some(i);
-            // A crossing before `t_min` (a query that starts past the walk)
-            // is followed but not reported.
-            if hit.t > t_min && self.op.combine(walk.inside[0], walk.inside[1]) != before {
+            if from_a {
+                in_a = !in_a;
+            } else {
+                in_b = !in_b;
+            }
+            if self.op.combine(in_a, in_b) != before {
+                let mut hit = hit;
                 // The subtracted operand's inside is the result's outside.
-                if i == 1 && self.op == CsgOp::Difference {
+                if !from_a && self.op == CsgOp::Difference {
                     hit.normal = -hit.normal;
                 }
-                walk.answer = Some((t_min, hit));
                 return Some(hit);
+            }
+            if from_a {
+                next_a = a.hit(ray, beyond(hit.t), f64::INFINITY);
+            } else {
+                next_b = b.hit(ray, beyond(hit.t), f64::INFINITY);
             }
         }
         None
@@ -463,9 +340,6 @@ impl World {
         };
         let mut objects = Vec::new();
         lowering.walk(scene.world, &mut objects);
-        for object in &mut objects {
-            object.number_walks(&mut 0);
-        }
         let (bounded, unbounded): (Vec<_>, Vec<_>) = objects
             .into_iter()
             .map(|object| (object.bounds().filter(Aabb::is_finite), object))
