@@ -498,6 +498,39 @@ fn the_newest_edit_wins_and_raykit_toml_is_read() {
 }
 
 #[test]
+fn the_limits_of_raykit_toml_apply_in_the_editor() {
+    let dir = std::env::temp_dir().join(format!("raykit-lsp-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("raykit.toml"),
+        "[limits]\nnesting-depth = 2\nexpansion-tokens = 30\n",
+    )
+    .unwrap();
+    let uri = format!("file://{}", dir.join("scene.ray").display());
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(
+        &uri,
+        "list list list sphere 1 0 0 0 end end end\n#define S sphere 1 0 0 0\nS S S S S S S S\n",
+    );
+    let found = server.diagnostics(&uri, 1);
+    let messages: Vec<&str> = errors(&found)
+        .iter()
+        .filter_map(|d| d["message"].as_str())
+        .collect();
+    assert!(
+        messages
+            .iter()
+            .any(|m| m.contains("nesting depth limit (2, `limits.nesting-depth` in raykit.toml)")),
+        "{messages:?}"
+    );
+    let notes = Value::Array(found.clone()).to_string();
+    assert!(notes.contains("limits.expansion-tokens"), "{notes}");
+    server.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn define_surface_and_fix_all_actions() {
     let text = "light 1 point 0 0 5\nsphere shiny 1 0 0 0\n";
     let mut server = Server::opened(URI, text);

@@ -79,7 +79,9 @@ impl ReadPolicy {
     /// `/dev/zero` never ends. A link could be swapped in between the
     /// check and the opening, so on Linux the file actually opened is
     /// asked of the kernel and checked again.
-    fn read(&self, path: &Path) -> io::Result<Vec<u8>> {
+    /// Reads `path` if the policy allows it, at most one byte past `limit`
+    /// (enough for the reader to see that it is over the limit).
+    fn read(&self, path: &Path, limit: u64) -> io::Result<Vec<u8>> {
         use std::io::Read as _;
         let real = self.check(path)?;
         if !std::fs::metadata(&real)?.is_file() {
@@ -88,7 +90,7 @@ impl ReadPolicy {
                 "it is not a regular file",
             ));
         }
-        let mut file = std::fs::File::open(&real)?;
+        let file = std::fs::File::open(&real)?;
         #[cfg(target_os = "linux")]
         {
             use std::os::fd::AsRawFd as _;
@@ -101,7 +103,7 @@ impl ReadPolicy {
             }
         }
         let mut bytes = Vec::new();
-        file.read_to_end(&mut bytes)?;
+        file.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
         Ok(bytes)
     }
 }
@@ -111,7 +113,11 @@ pub struct ConfinedLoader<'a>(pub &'a ReadPolicy);
 
 impl FileLoader for ConfinedLoader<'_> {
     fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
-        self.0.read(path)
+        self.0.read(path, u64::MAX)
+    }
+
+    fn load_at_most(&self, path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+        self.0.read(path, limit)
     }
 
     fn file_size(&self, path: &Path) -> Option<u64> {
@@ -227,5 +233,15 @@ mod tests {
         // Allowed, but endless: refused without reading.
         let device = ConfinedLoader(&anywhere).load(Path::new("/dev/zero"));
         assert_eq!(device.unwrap_err().kind(), io::ErrorKind::InvalidInput);
+    }
+
+    #[test]
+    fn reading_stops_one_byte_past_the_limit() {
+        let inside = tempfile::tempdir().unwrap();
+        let part = inside.path().join("part.ray");
+        std::fs::write(&part, "sphere 1 0 0 0\n".repeat(100)).unwrap();
+        let policy = ReadPolicy::new([], Some(&inside.path().join("scene.ray")), false);
+        let read = ConfinedLoader(&policy).load_at_most(&part, 10).unwrap();
+        assert_eq!(read.len(), 11);
     }
 }

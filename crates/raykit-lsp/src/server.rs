@@ -530,11 +530,18 @@ fn project_config(path: Option<&Path>) -> raykit_config::LoadedConfig {
         .unwrap_or_default()
 }
 
+/// The options `raykit.toml` gives, as on the command line: include
+/// directories, defines and `[limits]`.
 fn analysis_options(config: &raykit_config::LoadedConfig) -> AnalysisOptions {
-    let mut options = AnalysisOptions::default();
-    options.preprocess.include_dirs = config.include_dirs();
-    options.preprocess.defines = config.defines();
-    options
+    let defaults = AnalysisOptions::default();
+    AnalysisOptions {
+        preprocess: config.preprocess_options(),
+        build: raykit_scene::BuildOptions {
+            max_nesting: config.nesting_depth(),
+            ..defaults.build
+        },
+        ..defaults
+    }
 }
 
 /// Renders a preview of an analysed scene; see [`PREVIEW_COMMAND`].
