@@ -20,6 +20,25 @@ const RANDOM_TABLE_SIZE: usize = 267;
 /// Below this an fBm octave adds nothing visible (rayshade's EPSILON).
 const NEGLIGIBLE: f64 = 1e-5;
 
+/// Every double at least this large is an integer.
+const INTEGRAL: f64 = 4_503_599_627_370_496.0;
+
+/// `v.floor()`, exactly, but without the library call that x86-64 makes
+/// for it when SSE4.1 cannot be assumed (it was a tenth of marble's time).
+pub fn floor(v: f64) -> f64 {
+    if v.abs() < INTEGRAL {
+        let truncated = v as i64 as f64;
+        if truncated > v {
+            truncated - 1.0
+        } else {
+            truncated
+        }
+    } else {
+        // Already whole, infinite or NaN.
+        v
+    }
+}
+
 struct Tables {
     hash: [u16; HASH_SIZE],
     random: [f64; RANDOM_TABLE_SIZE],
@@ -120,7 +139,7 @@ impl Tables {
         if !shifted.is_finite() || shifted.abs().max_element() > 1e15 {
             return false;
         }
-        let cell = shifted.floor();
+        let cell = DVec3::new(floor(shifted.x), floor(shifted.y), floor(shifted.z));
         let fraction = shifted - cell;
         let s_curve = |t: f64| t * t * (3.0 - 2.0 * t);
         let s = DVec3::new(
@@ -229,6 +248,31 @@ pub fn fbm_omega(h: f64, lambda: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_is_the_library_floor() {
+        let cases = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.999999,
+            -2.000001,
+            1e6 + 0.25,
+            -1e15,
+            4.5e15,
+            -4.5e15,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for v in cases {
+            assert_eq!(floor(v), v.floor(), "{v}");
+        }
+        assert!(floor(f64::NAN).is_nan());
+    }
 
     #[test]
     fn drand48_matches_the_c_library() {

@@ -311,8 +311,10 @@ impl TextureUse {
         let p = self.texture_from_world.transform_point3(world);
         match &self.pattern {
             Pattern::Checker(surface) => {
-                let parity = p.x.floor() + p.y.floor() + p.z.floor();
-                if parity.rem_euclid(2.0) >= 1.0 {
+                let parity = noise::floor(p.x) + noise::floor(p.y) + noise::floor(p.z);
+                // Odd: as `parity.rem_euclid(2.0) >= 1.0`, without its
+                // library call (doubles beyond 2^53 are all even).
+                if parity.abs() < 9_007_199_254_740_992.0 && parity as i64 & 1 == 1 {
                     point.surface = *surface;
                 }
             }
