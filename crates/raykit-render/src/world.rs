@@ -69,16 +69,7 @@ pub enum Object {
     Leaf(Leaf),
     Csg(Box<Csg>),
     /// A list inside a CSG operand: the nearest of its members.
-    Group(Group),
-}
-
-#[derive(Clone, Debug)]
-pub struct Group {
-    /// Around all the members, `None` when one is unbounded: a CSG walk
-    /// asks a list again after every crossing, and one box test then
-    /// stands for all of its members'.
-    pub bounds: Option<Aabb>,
-    pub members: Box<[Object]>,
+    Group(Box<[Object]>),
 }
 
 #[derive(Clone, Debug)]
@@ -106,12 +97,9 @@ impl Object {
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
         match self {
             Object::Leaf(leaf) => leaf.hit(ray, t_min, t_max),
-            Object::Group(group) => {
-                if !may_hit(&group.bounds, ray, t_min, t_max) {
-                    return None;
-                }
+            Object::Group(members) => {
                 let mut nearest: Option<Hit> = None;
-                for member in group.members.iter() {
+                for member in members.iter() {
                     let limit = nearest.map_or(t_max, |h| h.t);
                     if let Some(hit) = member.hit(ray, t_min, limit) {
                         nearest = Some(hit);
@@ -126,7 +114,9 @@ impl Object {
     pub fn bounds(&self) -> Option<Aabb> {
         match self {
             Object::Leaf(leaf) => leaf.bounds,
-            Object::Group(group) => group.bounds,
+            Object::Group(members) => members
+                .iter()
+                .try_fold(Aabb::EMPTY, |all, m| Some(all.union(m.bounds()?))),
             Object::Csg(csg) => csg.bounds,
         }
     }
@@ -612,12 +602,7 @@ impl Lowering<'_> {
                 match members.len() {
                     0 => None,
                     1 => members.pop(),
-                    _ => Some(Object::Group(Group {
-                        bounds: members
-                            .iter()
-                            .try_fold(Aabb::EMPTY, |all, m| Some(all.union(m.bounds()?))),
-                        members: members.into_boxed_slice(),
-                    })),
+                    _ => Some(Object::Group(members.into_boxed_slice())),
                 }
             }
         }
