@@ -355,6 +355,10 @@ fn a_screen_of_a_million_squared_is_refused_by_the_renderer() {
     run.assert_says("[image-too-large] Error: a 1000000 x 1000000 image is more than the limit of 67108864 pixels");
     run.assert_says("huge.ray:");
     assert!(!scenes.path("out.png").exists());
+    let run = scenes.check("huge.ray");
+    run.assert_exit(0);
+    run.assert_says("[screen-too-large] Warning: `screen 1000000 1000000` is 1000000000000 pixels");
+    run.assert_says("huge.ray:3:1");
 }
 
 #[test]

@@ -22,6 +22,28 @@ pub(crate) fn check(cx: &mut Context<'_>) {
     depth_of_field(cx);
     eye_separation(cx);
     default_eye(cx);
+    screen_too_large(cx);
+}
+
+fn screen_too_large(cx: &mut Context<'_>) {
+    let screen = &cx.scene.render.screen;
+    let Some(span) = screen.set_at else {
+        return;
+    };
+    let [width, height] = screen.value.map(|side| u64::from(side.unsigned_abs()));
+    let pixels = width * height;
+    let limit = cx.settings.max_pixels;
+    if pixels <= limit {
+        return;
+    }
+    cx.report(
+        Diagnostic::warning(
+            "screen-too-large",
+            span,
+            format!("`screen {width} {height}` is {pixels} pixels, more than `raykit render` draws ({limit})"),
+        )
+        .with_note("the limit is `limits.max-pixels` in raykit.toml or `raykit render --max-pixels`; `--size` or `--width` renders smaller"),
+    );
 }
 
 fn coincident_eye_look(cx: &mut Context<'_>) {

@@ -196,6 +196,12 @@ rules! {
     bad: "eyep 0 -8 0 translate 0 0 2"
     good: "eyep 0 -8 2"
 
+    "RK112" "screen-too-large" Camera Warning Lint
+    summary: "a `screen` with more pixels than `raykit render` draws"
+    explanation: "rayshade allocates the whole image, so a huge `screen` needs gigabytes before the first ray. `raykit render` refuses images above its pixel limit (`limits.max-pixels` in raykit.toml, or `--max-pixels`); rendering at a smaller `--size` or `--width` keeps the scene's aspect."
+    bad: "screen 1000000 1000000"
+    good: "screen 1024 768"
+
     "RK201" "undefined-name" Names Error Build
     summary: "a surface, object or variable that is not defined"
     explanation: "Every name must be defined before rayshade reads its use. When a defined name of the same kind is close, the finding offers it as a fix."

@@ -20,6 +20,8 @@ pub struct LintSettings {
     /// Searched (after the scene's own folder) for heightfields, images
     /// and colormaps, as for `#include`.
     pub include_dirs: Vec<PathBuf>,
+    /// The largest image `raykit render` draws.
+    pub max_pixels: u64,
 }
 
 impl Default for LintSettings {
@@ -30,6 +32,7 @@ impl Default for LintSettings {
             per_path_ignores: Vec::new(),
             base_dir: None,
             include_dirs: Vec::new(),
+            max_pixels: raykit_config::DEFAULT_MAX_PIXELS,
         }
     }
 }
@@ -47,6 +50,7 @@ impl LintSettings {
         let mut settings = Self::from_lint_config(&loaded.config.lint)?;
         settings.base_dir = loaded.base_dir().map(Path::to_path_buf);
         settings.include_dirs = loaded.include_dirs();
+        settings.max_pixels = loaded.max_pixels();
         Ok(settings)
     }
 

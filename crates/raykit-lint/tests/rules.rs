@@ -94,6 +94,17 @@ fn fov_out_of_range() {
 }
 
 #[test]
+fn screen_too_large() {
+    case(
+        "screen-too-large",
+        "screen 1000000 1000000\n",
+        "screen 1000000 1000000",
+        "`screen 1000000 1000000` is 1000000000000 pixels, more than `raykit render` draws (67108864)",
+        "screen 8192 8192\n",
+    );
+}
+
+#[test]
 fn non_square_pixels() {
     case(
         "non-square-pixels",
