@@ -187,10 +187,7 @@ impl Shape {
                 normal,
                 radius,
             } => {
-                // The disc's extent along each axis is r * sqrt(1 - n_i^2).
-                let extent = (DVec3::ONE - *normal * *normal).max(DVec3::ZERO);
-                let extent =
-                    DVec3::new(extent.x.sqrt(), extent.y.sqrt(), extent.z.sqrt()) * *radius;
+                let extent = circle_extent(*normal, *radius);
                 Aabb {
                     min: *center - extent,
                     max: *center + extent,
@@ -202,7 +199,14 @@ impl Shape {
                 Aabb::from_points([c.base, apex]).padded(radius)
             }
             Shape::Torus(t) => {
-                Aabb::from_points([t.center]).padded(t.swept_radius.abs() + t.tube_radius)
+                // The tube reaches its radius beyond the ring: much
+                // tighter than a cube along the axis of a flat ring.
+                let extent =
+                    circle_extent(t.up, t.swept_radius.abs()) + DVec3::splat(t.tube_radius);
+                Aabb {
+                    min: t.center - extent,
+                    max: t.center + extent,
+                }
             }
             Shape::Triangle(t) => Aabb::from_points(t.vertices),
             Shape::Polygon(p) => Aabb::from_points(p.vertices.iter().copied()),
@@ -258,6 +262,13 @@ impl Shape {
             Shape::Nothing => None,
         }
     }
+}
+
+/// How far a circle of `radius` about unit `normal` reaches from its
+/// centre along each axis: radius * sqrt(1 - normal_i^2).
+fn circle_extent(normal: DVec3, radius: f64) -> DVec3 {
+    let extent = (DVec3::ONE - normal * normal).max(DVec3::ZERO);
+    DVec3::new(extent.x.sqrt(), extent.y.sqrt(), extent.z.sqrt()) * radius
 }
 
 fn plane_t(point: DVec3, normal: DVec3, ray: &Ray) -> Option<f64> {
