@@ -479,43 +479,44 @@ fn csg_needs_two_operands() {
     assert_eq!(codes(&build), ["csg-operand-count"]);
 }
 
-#[test]
-fn the_nesting_limit_can_be_lowered() {
+/// A sphere inside `depth` nested lists.
+fn nested_sphere(depth: u32) -> raykit_parser::ast::Object {
     let mut object = sphere(None, 1.0, [0.0; 3]);
-    for _ in 0..3 {
+    for _ in 0..depth {
         object = aggregate(Agg::List, vec![draw(object, vec![])]);
     }
+    object
+}
+
+/// The messages of `build`'s `nesting-too-deep` findings.
+fn too_deep(build: &SceneBuild) -> Vec<&str> {
+    build
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == "nesting-too-deep")
+        .map(|d| d.message.as_str())
+        .collect()
+}
+
+#[test]
+fn the_nesting_limit_can_be_lowered() {
     let options = BuildOptions {
         max_nesting: 2,
         ..BuildOptions::default()
     };
-    let build = build(&file(vec![draw(object, vec![])]), &options);
-    let too_deep: Vec<_> = build
-        .diagnostics
-        .iter()
-        .filter(|d| d.code == "nesting-too-deep")
-        .collect();
-    assert_eq!(too_deep.len(), 1);
-    assert!(too_deep[0]
-        .message
-        .contains("limit (2, `limits.nesting-depth`"));
+    let build = build(&file(vec![draw(nested_sphere(3), vec![])]), &options);
+    let found = too_deep(&build);
+    assert_eq!(found.len(), 1);
+    assert!(found[0].contains("limit (2, `limits.nesting-depth`"));
 }
 
 #[test]
 fn nesting_deeper_than_the_limit_is_cut_off() {
-    let mut object = sphere(None, 1.0, [0.0; 3]);
-    for _ in 0..objects::MAX_NESTING + 5 {
-        object = aggregate(Agg::List, vec![draw(object, vec![])]);
-    }
-    let ast = file(vec![draw(object, vec![])]);
+    let ast = file(vec![draw(nested_sphere(objects::MAX_NESTING + 5), vec![])]);
     let build = build(&ast, &BuildOptions::default());
-    let too_deep: Vec<_> = build
-        .diagnostics
-        .iter()
-        .filter(|d| d.code == "nesting-too-deep")
-        .collect();
-    assert_eq!(too_deep.len(), 1);
-    assert!(too_deep[0].message.contains("10000"));
+    let found = too_deep(&build);
+    assert_eq!(found.len(), 1);
+    assert!(found[0].contains("10000"));
     assert!(build.scene.node(build.scene.world).depth <= objects::MAX_NESTING);
     // Dropping a tree this deep recurses once per level; it is not what
     // this test is about.
