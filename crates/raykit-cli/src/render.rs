@@ -217,7 +217,6 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             return ExitCode::from(EXIT_FAILED);
         }
     };
-    report(&rendered.diagnostics.iter().collect::<Vec<_>>());
     let is_ppm = output
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ppm"));

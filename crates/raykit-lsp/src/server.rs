@@ -600,7 +600,6 @@ fn preview(
         "png": base64::engine::general_purpose::STANDARD.encode(png),
         "width": rendered.image.width,
         "height": rendered.image.height,
-        "warnings": rendered.diagnostics.iter().map(|d| d.message.clone()).collect::<Vec<_>>(),
     }))
 }
 

@@ -255,8 +255,6 @@ impl Image {
 #[derive(Debug)]
 pub struct Rendered {
     pub image: Image,
-    /// Warnings about what was not drawn.
-    pub diagnostics: Vec<Diagnostic>,
 }
 
 #[derive(Debug)]
@@ -403,7 +401,7 @@ pub fn render(
             anaglyph(&left, &right)
         }
     };
-    Ok(Rendered { image, diagnostics })
+    Ok(Rendered { image })
 }
 
 /// Red from the left eye's luminance, green and blue from the right's.

@@ -77,12 +77,7 @@ fn every_example_renders_and_resembles_rayshades_picture() {
             .expect("the reference is readable")
             .to_rgb8();
         let score = mean_error(&(&ours).into(), &(&reference).into(), 16);
-        let notes: Vec<&str> = rendered
-            .diagnostics
-            .iter()
-            .map(|d| d.message.as_str())
-            .collect();
-        println!("{name:8} {score:.4} {notes:?}");
+        println!("{name:8} {score:.4}");
         if score > *threshold {
             failures.push(format!("{name}: {score:.4} > {threshold}"));
         }

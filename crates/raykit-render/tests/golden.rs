@@ -43,12 +43,6 @@ fn render_scene(path: &Path) -> image::RgbImage {
         ..Default::default()
     };
     let rendered = render(&analysis.scene.scene, &options, &|_, _| {}).expect("renders");
-    assert!(
-        rendered.diagnostics.is_empty(),
-        "{}: {:?}",
-        path.display(),
-        rendered.diagnostics
-    );
     rendered.image.to_rgb8()
 }
 

@@ -11,7 +11,6 @@ interface PreviewAnswer {
   width?: number;
   height?: number;
   errors?: string[];
-  warnings?: string[];
 }
 
 export class Preview {
@@ -73,7 +72,7 @@ export class Preview {
     if (answer.png) {
       this.lastImage = answer.png;
     }
-    this.draw(answer.errors ?? [], (answer.warnings ?? []).join("\n"));
+    this.draw(answer.errors ?? [], "");
   }
 
   private draw(errors: string[], status: string): void {
