@@ -768,7 +768,10 @@ fn editor_settings_add_include_dirs_and_defines() {
 
 #[test]
 fn an_edit_cancels_the_stale_analysis_of_a_large_scene() {
-    let large = raykit_scenegen::spheres(50_000);
+    // Large enough that even on a loaded machine the next edit arrives
+    // while the first analysis is still preprocessing: an analysis is
+    // stopped between stages, and a small scene finishes before that.
+    let large = raykit_scenegen::spheres(400_000);
     let mut server = Server::start();
     server.initialize(&["utf-16"]);
     server.open(URI, &large);
