@@ -48,13 +48,13 @@ fuzz_target!(|bytes: &[u8]| {
                 rendered.image.pixels.len(),
                 (rendered.image.width * rendered.image.height) as usize
             );
-            raykit_fuzz::assert_diagnostics_sound(&analysis.db, &rendered.diagnostics);
         }
         Err(RenderError::Invalid(diagnostics)) => {
             assert!(
                 diagnostics.iter().any(|d| d.is_error()),
                 "a refusal without an error: {diagnostics:?}"
             );
+            raykit_fuzz::assert_diagnostics_sound(&analysis.db, &diagnostics);
         }
         Err(RenderError::Cancelled) => panic!("a render nobody cancelled was cancelled"),
     }
