@@ -553,6 +553,25 @@ fn a_thousand_edits_a_second_end_in_the_newest_text() {
 }
 
 #[test]
+fn settings_changed_while_an_analysis_runs_are_applied() {
+    // Large enough that the analysis of the edit is still running when the
+    // settings arrive; the sphere short of a number is an error unless
+    // `WHOLE` is defined.
+    let scene = raykit_scenegen::spheres(20_000) + "#ifndef WHOLE\nsphere 1 0 0\n#endif\n";
+    let mut server = Server::start();
+    server.initialize(&["utf-16"]);
+    server.open(URI, &scene);
+    diagnostics_with_errors(&mut server, URI, 1, 1);
+    server.notify("textDocument/didChange", change(URI, 2, None, &scene));
+    server.notify(
+        "workspace/didChangeConfiguration",
+        json!({"settings": {"raykit": {"defines": ["WHOLE"]}}}),
+    );
+    diagnostics_with_errors(&mut server, URI, 2, 0);
+    server.stop();
+}
+
+#[test]
 fn cancellation_storms_are_harmless() {
     let mut server = opened();
     let cancel =

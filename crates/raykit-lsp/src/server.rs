@@ -40,9 +40,10 @@ struct Document {
     text: String,
     /// The client's version of `text`, sent back with its diagnostics.
     version: i32,
-    /// Counts the changes to `text`. The client's version cannot tell
-    /// whether the text changed: a client may repeat or lower it.
-    revision: u64,
+    /// Whether the text or the settings changed since an analysis last
+    /// took them. The client's version cannot tell: a client may repeat or
+    /// lower it.
+    analysis_wanted: bool,
     /// The newest finished analysis; requests are answered from it while
     /// a newer one runs.
     analysis: Option<Arc<Analysed>>,
@@ -59,10 +60,22 @@ impl Document {
     /// After the text changed: the running analysis and preview are stale.
     fn text_changed(&mut self, version: i32) {
         self.version = version;
-        self.revision += 1;
         if let Some(render) = self.preview.take() {
             render.cancel();
         }
+        self.want_analysis();
+    }
+
+    /// The version and text for an analysis about to start.
+    fn take_for_analysis(&mut self) -> (i32, String) {
+        self.analysis_wanted = false;
+        (self.version, self.text.clone())
+    }
+
+    /// The running analysis, if any, is stale; the next takes the newest
+    /// text and settings.
+    fn want_analysis(&mut self) {
+        self.analysis_wanted = true;
         if let Some(stale) = &self.running {
             stale.store(true, Ordering::Relaxed);
         }
@@ -275,7 +288,17 @@ impl Backend {
 
     /// Analyses every open document again, for a change outside them.
     fn reanalyze_all(&self) {
-        let open: Vec<Uri> = self.state().documents.keys().cloned().collect();
+        let open: Vec<Uri> = {
+            let mut state = self.state();
+            state
+                .documents
+                .iter_mut()
+                .map(|(uri, document)| {
+                    document.want_analysis();
+                    uri.clone()
+                })
+                .collect()
+        };
         for uri in open {
             self.analyze_in_background(uri);
         }
@@ -403,7 +426,7 @@ impl Shared {
     /// only mark it stale, and the next round takes the newest text, so a
     /// burst of typing on a large scene costs one analysis, not one per key.
     async fn analyze_and_publish(&self, uri: Uri) {
-        let Some((mut revision, mut version, mut text)) = self.start_analysis(&uri) else {
+        let Some((mut version, mut text)) = self.start_analysis(&uri) else {
             return;
         };
         loop {
@@ -463,34 +486,35 @@ impl Shared {
                     self.client.log_message(MessageType::ERROR, message).await;
                 }
             }
-            match self.next_round(&uri, revision) {
-                Some(newer) => (revision, version, text) = newer,
+            match self.next_round(&uri) {
+                Some(newer) => (version, text) = newer,
                 None => return,
             }
         }
     }
 
-    /// The document's revision, version and text, unless an analysis of
-    /// it runs.
-    fn start_analysis(&self, uri: &Uri) -> Option<(u64, i32, String)> {
+    /// The document's version and text, unless an analysis of it runs or
+    /// nothing changed since the last one: a task spawned for an edit may
+    /// start after another task's analysis has taken that edit already.
+    fn start_analysis(&self, uri: &Uri) -> Option<(i32, String)> {
         let mut state = self.state();
         let document = state.documents.get_mut(uri)?;
-        if document.analysing {
+        if document.analysing || !document.analysis_wanted {
             return None;
         }
         document.analysing = true;
-        Some((document.revision, document.version, document.text.clone()))
+        Some(document.take_for_analysis())
     }
 
-    /// After analysing `revision`: the newer text to analyse, if any.
-    fn next_round(&self, uri: &Uri, revision: u64) -> Option<(u64, i32, String)> {
+    /// After a round of analysis: the newer text to analyse, if any.
+    fn next_round(&self, uri: &Uri) -> Option<(i32, String)> {
         let mut state = self.state();
         let document = state.documents.get_mut(uri)?;
-        if document.revision == revision {
+        if !document.analysis_wanted {
             document.analysing = false;
             return None;
         }
-        Some((document.revision, document.version, document.text.clone()))
+        Some(document.take_for_analysis())
     }
 
     async fn publish(&self, uri: &Uri, version: i32, analysis: Arc<Analysed>) {
@@ -920,7 +944,7 @@ impl LanguageServer for Backend {
                     let opened = Document {
                         text: document.text,
                         version: document.version,
-                        revision: 0,
+                        analysis_wanted: true,
                         analysis: None,
                         analysing: false,
                         running: None,
