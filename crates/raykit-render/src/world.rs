@@ -196,43 +196,72 @@ impl Csg {
             return None;
         }
         let [a, b] = &self.operands;
-        let mut next_a = a.hit(ray, t_min, f64::INFINITY);
-        let mut next_b = b.hit(ray, t_min, f64::INFINITY);
         let leaving = |hit: &Option<Hit>| hit.is_some_and(|h| h.normal.dot(ray.direction) > 0.0);
-        let mut in_a = leaving(&next_a);
-        let mut in_b = leaving(&next_b);
-        for _ in 0..MAX_CSG_STEPS {
-            let before = self.op.combine(in_a, in_b);
-            let from_a = match (&next_a, &next_b) {
-                (None, None) => return None,
-                (Some(ha), Some(hb)) => ha.t <= hb.t,
-                (Some(_), None) => true,
-                (None, Some(_)) => false,
+        let before_limit = |hit: Option<Hit>| hit.filter(|h| h.t < t_max);
+        let first_a = a.hit(ray, t_min, f64::INFINITY);
+        let mut in_a = leaving(&first_a);
+        let mut next_a = before_limit(first_a);
+        if next_a.is_none() {
+            // `a` stays as it is up to `t_max`, so only `b`'s crossings
+            // can change the combination, and its inside-ness is not
+            // needed.
+            return if self.turns_with_b(in_a) {
+                b.hit(ray, t_min, t_max).map(|hit| self.crossing_of_b(hit))
+            } else {
+                None
             };
-            let hit = if from_a { next_a } else { next_b }.expect("chosen above");
-            if hit.t >= t_max {
-                return None;
-            }
+        }
+        let first_b = b.hit(ray, t_min, f64::INFINITY);
+        let mut in_b = leaving(&first_b);
+        let mut next_b = before_limit(first_b);
+        for _ in 0..MAX_CSG_STEPS {
+            let (hit, from_a) = match (next_a, next_b) {
+                (Some(ha), Some(hb)) if ha.t <= hb.t => (ha, true),
+                (Some(_), Some(hb)) => (hb, false),
+                // One operand no longer crosses before `t_max`: the
+                // combination changes at the other's next crossing, or
+                // never.
+                (Some(ha), None) => return self.turns_with_a(in_b).then_some(ha),
+                (None, Some(hb)) => return self.turns_with_b(in_a).then(|| self.crossing_of_b(hb)),
+                (None, None) => return None,
+            };
+            let before = self.op.combine(in_a, in_b);
             if from_a {
                 in_a = !in_a;
             } else {
                 in_b = !in_b;
             }
             if self.op.combine(in_a, in_b) != before {
-                let mut hit = hit;
-                // The subtracted operand's inside is the result's outside.
-                if !from_a && self.op == CsgOp::Difference {
-                    hit.normal = -hit.normal;
-                }
-                return Some(hit);
+                return Some(if from_a { hit } else { self.crossing_of_b(hit) });
             }
+            // Crossings past `t_max` change nothing reported, so the
+            // operands are asked only up to it from here on.
             if from_a {
-                next_a = a.hit(ray, beyond(hit.t), f64::INFINITY);
+                next_a = a.hit(ray, beyond(hit.t), t_max);
             } else {
-                next_b = b.hit(ray, beyond(hit.t), f64::INFINITY);
+                next_b = b.hit(ray, beyond(hit.t), t_max);
             }
         }
         None
+    }
+
+    /// Whether crossing `a` changes the combination while `b`'s
+    /// inside-ness is `in_b`.
+    fn turns_with_a(&self, in_b: bool) -> bool {
+        self.op.combine(false, in_b) != self.op.combine(true, in_b)
+    }
+
+    fn turns_with_b(&self, in_a: bool) -> bool {
+        self.op.combine(in_a, false) != self.op.combine(in_a, true)
+    }
+
+    /// A crossing of `b` as a hit on the combination: the subtracted
+    /// operand's inside is the result's outside.
+    fn crossing_of_b(&self, mut hit: Hit) -> Hit {
+        if self.op == CsgOp::Difference {
+            hit.normal = -hit.normal;
+        }
+        hit
     }
 }
 
