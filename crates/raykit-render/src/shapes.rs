@@ -733,15 +733,26 @@ impl Torus {
             4.0 * od,
             1.0,
         ];
-        // Only where the ray is inside the torus's bounding sphere can it
-        // meet the torus: search there alone.
-        // (Padded: the sphere touches the torus all round its equator.)
+        // Only where the ray is inside the torus's bounding sphere and
+        // the slab of the tube's height can it meet the torus: search
+        // there alone. Seen from aside, a flat ring leaves a short stretch.
+        // (Padded: the sphere touches the torus all round its equator, the
+        // slab all round its top and bottom.)
         let bound = (big.abs() + small) * 1.001;
         let (enter, leave) = quadratic(1.0, 2.0 * od, oo - bound * bound)?;
+        let half_height = small * 1.001;
+        let (into_slab, out_of_slab) = if d.z != 0.0 {
+            let (a, b) = ((-half_height - o.z) / d.z, (half_height - o.z) / d.z);
+            (a.min(b), a.max(b))
+        } else if o.z.abs() <= half_height {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            return None;
+        };
         let s = smallest_root_above(
             &coefficients,
-            (t_min * scale).max(enter),
-            (t_max * scale).min(leave),
+            (t_min * scale).max(enter).max(into_slab),
+            (t_max * scale).min(leave).min(out_of_slab),
         )?;
         let p = o + d * s;
         let ring = DVec3::new(p.x, p.y, 0.0)
