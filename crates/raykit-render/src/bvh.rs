@@ -62,23 +62,22 @@ impl Bvh {
         self.objects.is_empty()
     }
 
-    /// Whether some object's nearest hit in `(t_min, t_max)` satisfies
-    /// `blocks`; stops at the first that does, in no particular order.
-    pub fn any_hit(
+    /// Offers `visit` each object in the leaves the ray crosses between
+    /// `t_min` and `t_max`, until it returns false; returns whether it
+    /// never did.
+    pub fn all_objects(
         &self,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
-        blocks: impl Fn(&Hit) -> bool,
+        mut visit: impl FnMut(&Object) -> bool,
     ) -> bool {
-        let mut found = false;
+        let mut all = true;
         self.walk(ray, t_min, t_max, |object, limit| {
-            if let Some(hit) = object.hit(ray, t_min, limit) {
-                found = blocks(&hit);
-            }
-            (found, limit)
+            all = visit(object);
+            (!all, limit)
         });
-        found
+        all
     }
 
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {

@@ -12,7 +12,7 @@ use crate::atmosphere::{Atmosphere, FAR_AWAY};
 use crate::ray::{Ray, EPSILON};
 use crate::sampling::Rng;
 use crate::textures::{HitContext, ShadingPoint};
-use crate::world::{Passage, World};
+use crate::world::World;
 
 #[derive(Clone, Copy, Debug)]
 enum Source {
@@ -363,36 +363,30 @@ impl<'w> Tracer<'w> {
     /// The fraction of light that gets along `ray` to a light at
     /// `distance`.
     fn light_through(&self, ray: &Ray, distance: f64) -> DVec3 {
-        // Most shadow rays meet nothing or something opaque: one pass that
-        // needs no nearest hit settles those.
-        let opaque = |hit: &crate::world::Hit| {
-            let surface = &self.world.materials[hit.material as usize].surface;
-            !surface.noshadow && (surface.transp <= 0.0 || !self.transparent_shadows)
-        };
-        match self.world.passage(ray, EPSILON, distance, opaque) {
-            Passage::Blocked => return DVec3::ZERO,
-            Passage::Clear => return DVec3::ONE,
-            Passage::Others => {}
-        }
         let mut passed = DVec3::ONE;
-        let mut from = EPSILON;
-        for _ in 0..MAX_SHADOW_SURFACES {
-            let Some(hit) = self.world.hit(ray, from, distance) else {
-                return passed;
-            };
+        let mut surfaces = 0;
+        // The dimming of each surface multiplies, so the crossings can be
+        // taken in any order: one pass over the objects, which stops at
+        // the first opaque one.
+        let lit = self.world.each_crossing(ray, EPSILON, distance, |hit| {
+            surfaces += 1;
             let surface = &self.world.materials[hit.material as usize].surface;
             if !surface.noshadow {
                 if surface.transp <= 0.0 || !self.transparent_shadows {
-                    return DVec3::ZERO;
+                    return false;
                 }
                 passed *= surface.body * surface.transp;
                 if passed.max_element() < self.cutoff {
-                    return DVec3::ZERO;
+                    return false;
                 }
             }
-            from = hit.t + EPSILON;
+            surfaces < MAX_SHADOW_SURFACES
+        });
+        if lit {
+            passed
+        } else {
+            DVec3::ZERO
         }
-        DVec3::ZERO
     }
 }
 

@@ -572,30 +572,28 @@ fn every_light_kind_lights_a_facing_wall() {
 }
 
 #[test]
-fn one_pass_tells_a_clear_way_from_a_blocked_one() {
-    use crate::world::Passage;
-    let world = world(
-        "surface o diffuse 1 1 1\nsurface g transp 0.5 body 1 1 1\nsphere o 1 0 5 0\nsphere g 1 5 5 0",
+fn each_crossing_is_offered_once_until_the_visitor_stops() {
+    let world = world("sphere 1 0 5 0\nsphere 1 5 5 0\nplane 0 0 -1 0 0 1");
+    let crossings = |x: f64, t_max: f64, stop_after: usize| {
+        let mut ts = Vec::new();
+        let all = world.each_crossing(&ray([x, 0.0, 0.0], [0.0, 1.0, 0.0]), 1e-5, t_max, |hit| {
+            ts.push(hit.t);
+            ts.len() < stop_after
+        });
+        ts.sort_by(f64::total_cmp);
+        (all, ts)
+    };
+    let (all, ts) = crossings(0.0, 10.0, usize::MAX);
+    assert!(all);
+    assert_eq!(ts.len(), 2);
+    assert!(
+        (ts[0] - 4.0).abs() < 1e-9 && (ts[1] - 6.0).abs() < 1e-9,
+        "{ts:?}"
     );
-    let opaque =
-        |hit: &crate::world::Hit| world.materials[hit.material as usize].surface.transp <= 0.0;
-    let towards = |x: f64| ray([x, 0.0, 0.0], [0.0, 1.0, 0.0]);
-    assert_eq!(
-        world.passage(&towards(0.0), 1e-5, 10.0, opaque),
-        Passage::Blocked
-    );
-    assert_eq!(
-        world.passage(&towards(0.0), 1e-5, 3.0, opaque),
-        Passage::Clear
-    );
-    assert_eq!(
-        world.passage(&towards(-5.0), 1e-5, 10.0, opaque),
-        Passage::Clear
-    );
-    assert_eq!(
-        world.passage(&towards(5.0), 1e-5, 10.0, opaque),
-        Passage::Others
-    );
+    assert_eq!(crossings(0.0, 5.0, usize::MAX).1.len(), 1);
+    assert_eq!(crossings(0.0, 3.0, usize::MAX), (true, Vec::new()));
+    assert_eq!(crossings(-5.0, 10.0, usize::MAX), (true, Vec::new()));
+    assert!(!crossings(0.0, 10.0, 1).0);
 }
 
 #[test]

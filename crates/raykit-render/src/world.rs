@@ -12,7 +12,7 @@ use raykit_diagnostics::Diagnostic;
 use raykit_scene::{AggregateKind, NodeId, NodeKind, Scene, SurfaceAttributes, SurfaceId};
 
 use crate::bvh::Bvh;
-use crate::ray::{Aabb, Ray};
+use crate::ray::{Aabb, Ray, EPSILON};
 use crate::shapes::Shape;
 use crate::textures::{prepare_texture, TextureUse};
 
@@ -273,15 +273,6 @@ pub struct Material {
     pub textures: Box<[TextureUse]>,
 }
 
-/// What a shadow ray meets on its way, by [`World::passage`].
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum Passage {
-    Blocked,
-    Clear,
-    /// Only hits that do not block by themselves.
-    Others,
-}
-
 /// What the tracer intersects.
 #[derive(Debug)]
 pub struct World {
@@ -306,32 +297,31 @@ impl World {
         Some(hit)
     }
 
-    /// What lies between `t_min` and `t_max` along `ray`, as far as one
-    /// pass over the objects tells: a hit for which `blocks` holds, or
-    /// none at all, or only hits that do not block (which the caller must
-    /// then look through in order).
-    pub fn passage(
+    /// Offers `visit` every crossing between `t_min` and `t_max` along
+    /// `ray`, object by object (each object's in order, the objects in no
+    /// particular order), until it returns false; returns whether it never
+    /// did. A shadow ray needs no nearest hit: what it meets only dims it.
+    pub fn each_crossing(
         &self,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
-        blocks: impl Fn(&Hit) -> bool,
-    ) -> Passage {
-        let met = std::cell::Cell::new(false);
-        let blocks = |hit: &Hit| {
-            met.set(true);
-            blocks(hit)
+        mut visit: impl FnMut(&Hit) -> bool,
+    ) -> bool {
+        let mut crossings_of = |object: &Object| {
+            let mut from = t_min;
+            while let Some(hit) = object.hit(ray, from, t_max) {
+                if !visit(&hit) {
+                    return false;
+                }
+                // As far on as a ray spawned at the hit starts, so that
+                // the surface is not met again.
+                from = hit.t + EPSILON;
+            }
+            true
         };
-        let blocked = self.unbounded.iter().any(|object| {
-            object
-                .hit(ray, t_min, t_max)
-                .is_some_and(|hit| blocks(&hit))
-        }) || self.bvh.any_hit(ray, t_min, t_max, blocks);
-        match (blocked, met.get()) {
-            (true, _) => Passage::Blocked,
-            (false, false) => Passage::Clear,
-            (false, true) => Passage::Others,
-        }
+        self.unbounded.iter().all(&mut crossings_of)
+            && self.bvh.all_objects(ray, t_min, t_max, crossings_of)
     }
 
     /// Lowers `scene`; the diagnostics name what is not drawn.
