@@ -27,7 +27,7 @@ struct Node {
     axis: u8,
 }
 
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
     objects: Vec<Object>,
@@ -52,6 +52,11 @@ impl Bvh {
             .map(|(_, _, i)| slots[*i].take().expect("each object once"))
             .collect();
         Bvh { nodes, objects }
+    }
+
+    /// The box around every object; empty when there are none.
+    pub fn bounds(&self) -> Aabb {
+        self.nodes.first().map_or(Aabb::EMPTY, |root| root.bounds)
     }
 
     pub fn len(&self) -> usize {

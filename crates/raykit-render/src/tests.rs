@@ -7,7 +7,7 @@ use raykit_scene::{Primitive, Scene};
 
 use crate::ray::Ray;
 use crate::shapes::Shape;
-use crate::world::{CsgOp, World};
+use crate::world::{CsgOp, World, CLUSTERED_LIST};
 use crate::{render, RenderOptions, Resources};
 
 fn shape(primitive: Primitive) -> Shape {
@@ -538,6 +538,31 @@ fn csg_truth_tables() {
     assert!((hit.t - 0.1).abs() < 1e-9 && hit.normal.x > 0.0, "{hit:?}");
     // Disjoint intersection: nothing.
     assert!(first("intersect sphere 1 -3 0 0 sphere 1 3 0 0 end").is_none());
+}
+
+#[test]
+fn a_large_list_inside_csg_subtracts_as_a_short_one_does() {
+    // A box with a row of dimples in its top face, x = -7, -6, ...: a
+    // list of lists one member short of a hierarchy of its own, and one
+    // member past it.
+    let dimpled = |count: usize| {
+        let spheres: String = (0..count)
+            .map(|i| format!("list sphere 0.3 {} 0 1 end\n", i as f64 - 7.0))
+            .collect();
+        world(&format!(
+            "difference box -8 -1 -1 8 1 1 list {spheres} end end"
+        ))
+    };
+    for count in [CLUSTERED_LIST - 1, CLUSTERED_LIST + 1] {
+        let w = dimpled(count);
+        for x in [-7.0, -6.5, 0.0, 3.0, 5.0] {
+            let down = ray([x, 0.0, 5.0], [0.0, 0.0, -1.0]);
+            let t = w.hit(&down, 1e-9, f64::INFINITY).expect("the box").t;
+            let dimple = x.fract() == 0.0 && x + 7.0 < count as f64;
+            let expected = if dimple { 4.3 } else { 4.0 };
+            assert!((t - expected).abs() < 1e-9, "{count} dimples, x = {x}: {t}");
+        }
+    }
 }
 
 /// The colour of the centre pixel of `text` rendered at 5x5, one sample.

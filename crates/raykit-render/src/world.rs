@@ -69,7 +69,15 @@ pub enum Object {
     Leaf(Leaf),
     Csg(Box<Csg>),
     /// A list inside a CSG operand: the nearest of its members.
-    Group(Box<[Object]>),
+    Group(Members),
+}
+
+/// The members of a list inside a CSG operand.
+#[derive(Clone, Debug)]
+pub enum Members {
+    Listed(Box<[Object]>),
+    /// At least [`CLUSTERED_LIST`] members, all bounded.
+    Clustered(Box<Bvh>),
 }
 
 #[derive(Clone, Debug)]
@@ -90,6 +98,11 @@ pub struct Hit {
     pub material: u32,
 }
 
+/// How many members a list inside CSG has before its members are
+/// searched through a hierarchy: below it, the boxes of the hierarchy cost
+/// more than they save.
+pub const CLUSTERED_LIST: usize = 12;
+
 /// How many boundary crossings a CSG ray follows before giving up.
 const MAX_CSG_STEPS: usize = 256;
 
@@ -97,7 +110,8 @@ impl Object {
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
         match self {
             Object::Leaf(leaf) => leaf.hit(ray, t_min, t_max),
-            Object::Group(members) => {
+            Object::Group(Members::Clustered(members)) => members.hit(ray, t_min, t_max),
+            Object::Group(Members::Listed(members)) => {
                 let mut nearest: Option<Hit> = None;
                 for member in members.iter() {
                     let limit = nearest.map_or(t_max, |h| h.t);
@@ -114,9 +128,10 @@ impl Object {
     pub fn bounds(&self) -> Option<Aabb> {
         match self {
             Object::Leaf(leaf) => leaf.bounds,
-            Object::Group(members) => members
+            Object::Group(Members::Listed(members)) => members
                 .iter()
                 .try_fold(Aabb::EMPTY, |all, m| Some(all.union(m.bounds()?))),
+            Object::Group(Members::Clustered(members)) => Some(members.bounds()),
             Object::Csg(csg) => csg.bounds,
         }
     }
@@ -129,8 +144,30 @@ fn may_hit(bounds: &Option<Aabb>, ray: &Ray, t_min: f64, t_max: f64) -> bool {
         .is_none_or(|b| b.hit(ray.origin, ray.inverse_direction, t_min, t_max))
 }
 
+/// `object`, or, if it is a large list of bounded members, those members
+/// in a hierarchy.
+fn clustered(object: Object) -> Object {
+    match object {
+        Object::Group(Members::Listed(members))
+            if members.len() >= CLUSTERED_LIST
+                && members
+                    .iter()
+                    .all(|m| m.bounds().is_some_and(|b| b.is_finite())) =>
+        {
+            let items = members
+                .into_vec()
+                .into_iter()
+                .map(|m| (m.bounds().expect("bounded").padded(1e-7), m))
+                .collect();
+            Object::Group(Members::Clustered(Box::new(Bvh::build(items))))
+        }
+        other => other,
+    }
+}
+
 impl Csg {
     fn new(op: CsgOp, operands: [Object; 2]) -> Csg {
+        let operands = operands.map(clustered);
         let [a, b] = &operands;
         let bounds = match op {
             CsgOp::Union => a.bounds().zip(b.bounds()).map(|(a, b)| a.union(b)),
@@ -608,12 +645,12 @@ impl Lowering<'_> {
                 match &node.kind {
                     NodeKind::Aggregate(aggregate) => {
                         for child in &aggregate.children {
-                            members.extend(self.operand(*child, &context, nesting + 1));
+                            push_member(&mut members, self.operand(*child, &context, nesting + 1));
                         }
                     }
                     NodeKind::Instance(object) => {
                         if let Some(root) = self.scene.object(*object).root {
-                            members.extend(self.operand(root, &context, nesting + 1));
+                            push_member(&mut members, self.operand(root, &context, nesting + 1));
                         }
                     }
                     NodeKind::Primitive(_) => {}
@@ -621,9 +658,19 @@ impl Lowering<'_> {
                 match members.len() {
                     0 => None,
                     1 => members.pop(),
-                    _ => Some(Object::Group(members.into_boxed_slice())),
+                    _ => Some(Object::Group(Members::Listed(members.into_boxed_slice()))),
                 }
             }
         }
+    }
+}
+
+/// Adds `member` to a list's members, a list's own members one by one:
+/// the nearest hit of a list of lists is the nearest of all their members.
+fn push_member(members: &mut Vec<Object>, member: Option<Object>) {
+    match member {
+        Some(Object::Group(Members::Listed(inner))) => members.extend(inner.into_vec()),
+        Some(member) => members.push(member),
+        None => {}
     }
 }
