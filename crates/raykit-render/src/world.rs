@@ -215,6 +215,12 @@ impl Leaf {
     }
 }
 
+/// A distance just short of a hit at `t`, so that a crossing at `t` is
+/// still found from there.
+fn before(t: f64) -> f64 {
+    t - 1e-9 * (1.0 + t.abs())
+}
+
 /// The next distance to look beyond a hit at `t`, so that it is not found
 /// again.
 fn beyond(t: f64) -> f64 {
@@ -237,8 +243,7 @@ impl Csg {
         let before_limit = |hit: Option<Hit>| hit.filter(|h| h.t < t_max);
         let first_a = a.hit(ray, t_min, f64::INFINITY);
         let mut in_a = leaving(&first_a);
-        let mut next_a = before_limit(first_a);
-        if next_a.is_none() {
+        let Some(a_changes) = before_limit(first_a) else {
             // `a` stays as it is up to `t_max`, so only `b`'s crossings
             // can change the combination, and its inside-ness is not
             // needed.
@@ -247,8 +252,17 @@ impl Csg {
             } else {
                 None
             };
-        }
-        let first_b = b.hit(ray, t_min, f64::INFINITY);
+        };
+        let mut next_a = Some(a_changes);
+        // While `a` stays as it is and `b` cannot change the combination,
+        // `b`'s crossings are passed over: it is asked from just before
+        // `a`'s first crossing, where its inside-ness starts to matter.
+        let b_from = if self.turns_with_b(in_a) {
+            t_min
+        } else {
+            before(a_changes.t).max(t_min)
+        };
+        let first_b = b.hit(ray, b_from, f64::INFINITY);
         let mut in_b = leaving(&first_b);
         let mut next_b = before_limit(first_b);
         for _ in 0..MAX_CSG_STEPS {
@@ -262,13 +276,13 @@ impl Csg {
                 (None, Some(hb)) => return self.turns_with_b(in_a).then(|| self.crossing_of_b(hb)),
                 (None, None) => return None,
             };
-            let before = self.op.combine(in_a, in_b);
+            let was_inside = self.op.combine(in_a, in_b);
             if from_a {
                 in_a = !in_a;
             } else {
                 in_b = !in_b;
             }
-            if self.op.combine(in_a, in_b) != before {
+            if self.op.combine(in_a, in_b) != was_inside {
                 return Some(if from_a { hit } else { self.crossing_of_b(hit) });
             }
             // Crossings past `t_max` change nothing reported, so the
