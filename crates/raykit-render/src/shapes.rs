@@ -813,14 +813,21 @@ fn blob(threshold: f64, elements: &[raykit_scene::objects::BlobElement]) -> Shap
     })
 }
 
+/// What one element of a blob adds to the field along a ray.
+#[derive(Clone, Copy)]
+struct Influence {
+    /// Where the ray is inside the element's sphere.
+    interval: [f64; 2],
+    /// The element's field there, by the ray's parameter.
+    quartic: [f64; 5],
+    /// The most the element adds anywhere along the ray.
+    peak: f64,
+}
+
 impl Blob {
-    /// Where the ray is inside element `e`'s sphere, and the quartic of its
-    /// field along the ray.
-    fn along(
-        &self,
-        e: &raykit_scene::objects::BlobElement,
-        ray: &Ray,
-    ) -> Option<([f64; 2], [f64; 5])> {
+    /// What element `e` adds to the field along `ray`; `None` where the
+    /// ray misses its sphere.
+    fn along(&self, e: &raykit_scene::objects::BlobElement, ray: &Ray) -> Option<Influence> {
         let offset = ray.origin - e.center;
         let a = ray.direction.length_squared();
         let b = 2.0 * offset.dot(ray.direction);
@@ -829,16 +836,23 @@ impl Blob {
         let (enter, leave) = quadratic(a, b, c - r2)?;
         let (g0, g1, g2) = (1.0 - c / r2, -b / r2, -a / r2);
         let s = e.strength;
-        Some((
-            [enter, leave],
-            [
+        // g is largest where the ray comes closest to the centre.
+        let closest = if g2 < 0.0 {
+            g0 - g1 * g1 / (4.0 * g2)
+        } else {
+            1.0
+        };
+        Some(Influence {
+            interval: [enter, leave],
+            quartic: [
                 s * g0 * g0,
                 s * 2.0 * g0 * g1,
                 s * (g1 * g1 + 2.0 * g0 * g2),
                 s * 2.0 * g1 * g2,
                 s * g2 * g2,
             ],
-        ))
+            peak: s.max(0.0) * closest * closest,
+        })
     }
 
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
@@ -862,8 +876,8 @@ impl Blob {
             }
             let mut end = t_max;
             for i in 0..self.elements.len() {
-                if let Some(([enter, leave], _)) = along(i) {
-                    for t in [enter, leave] {
+                if let Some(influence) = along(i) {
+                    for t in influence.interval {
                         if t > start && t < end {
                             end = t;
                         }
@@ -872,16 +886,21 @@ impl Blob {
             }
             let middle = 0.5 * (start + end);
             let mut sum = [-self.threshold, 0.0, 0.0, 0.0, 0.0];
+            let mut most = 0.0;
             for i in 0..self.elements.len() {
-                if let Some(([enter, leave], q)) = along(i) {
+                if let Some(influence) = along(i) {
+                    let [enter, leave] = influence.interval;
                     if enter <= middle && middle <= leave {
-                        for (total, c) in sum.iter_mut().zip(q) {
+                        for (total, c) in sum.iter_mut().zip(influence.quartic) {
                             *total += c;
                         }
+                        most += influence.peak;
                     }
                 }
             }
-            if sum[1..].iter().any(|c| *c != 0.0) {
+            // Where the field cannot reach the threshold there is no root
+            // to look for.
+            if most >= self.threshold && sum[1..].iter().any(|c| *c != 0.0) {
                 if let Some(t) = smallest_root_above(&sum, start, end) {
                     let p = ray.at(t);
                     let mut outward = DVec3::ZERO;
