@@ -598,10 +598,10 @@ fn every_light_kind_lights_a_facing_wall() {
 
 #[test]
 fn each_crossing_is_offered_once_until_the_visitor_stops() {
-    let world = world("sphere 1 0 5 0\nsphere 1 5 5 0\nplane 0 0 -1 0 0 1");
+    let balls = world("sphere 1 0 5 0\nsphere 1 5 5 0\nplane 0 0 -1 0 0 1");
     let crossings = |x: f64, t_max: f64, stop_after: usize| {
         let mut ts = Vec::new();
-        let all = world.each_crossing(&ray([x, 0.0, 0.0], [0.0, 1.0, 0.0]), 1e-5, t_max, |hit| {
+        let all = balls.each_crossing(&ray([x, 0.0, 0.0], [0.0, 1.0, 0.0]), 1e-5, t_max, |hit| {
             ts.push(hit.t);
             ts.len() < stop_after
         });
@@ -619,6 +619,23 @@ fn each_crossing_is_offered_once_until_the_visitor_stops() {
     assert_eq!(crossings(0.0, 3.0, usize::MAX), (true, Vec::new()));
     assert_eq!(crossings(-5.0, 10.0, usize::MAX), (true, Vec::new()));
     assert!(!crossings(0.0, 10.0, 1).0);
+    // A hollow ball: one walk offers its four surfaces in order, each
+    // facing out of the shell.
+    let shell = world("difference sphere 2 0 20 0 sphere 1 0 20 0 end");
+    let mut met = Vec::new();
+    let along = ray([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+    assert!(shell.each_crossing(&along, 1e-5, f64::INFINITY, |hit| {
+        met.push((hit.t, hit.normal.y.signum()));
+        true
+    }));
+    let expected = [(18.0, -1.0), (19.0, 1.0), (21.0, -1.0), (22.0, 1.0)];
+    assert_eq!(met.len(), 4, "{met:?}");
+    for ((t, side), (t_expected, side_expected)) in met.into_iter().zip(expected) {
+        assert!(
+            (t - t_expected).abs() < 1e-9 && side == side_expected,
+            "{t} {side}"
+        );
+    }
 }
 
 #[test]

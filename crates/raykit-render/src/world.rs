@@ -125,6 +125,32 @@ impl Object {
         }
     }
 
+    /// Offers `visit` each crossing of the object's surface between
+    /// `t_min` and `t_max` in order, until it returns false; returns
+    /// whether it never did.
+    pub fn each_crossing(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        visit: &mut impl FnMut(&Hit) -> bool,
+    ) -> bool {
+        if let Object::Csg(csg) = self {
+            // One walk, rather than one from each crossing to the next.
+            return csg.each_crossing(ray, t_min, t_max, visit);
+        }
+        let mut from = t_min;
+        while let Some(hit) = self.hit(ray, from, t_max) {
+            if !visit(&hit) {
+                return false;
+            }
+            // As far on as a ray spawned at the hit starts, so that the
+            // surface is not met again.
+            from = hit.t + EPSILON;
+        }
+        true
+    }
+
     pub fn bounds(&self) -> Option<Aabb> {
         match self {
             Object::Leaf(leaf) => leaf.bounds,
@@ -221,6 +247,28 @@ fn before(t: f64) -> f64 {
     t - 1e-9 * (1.0 + t.abs())
 }
 
+/// Offers `visit` the crossings of an operand from `from` to `t_max` in
+/// order, until it returns false; returns whether it never did.
+fn each_crossing_of(
+    operand: &Object,
+    ray: &Ray,
+    from: f64,
+    t_max: f64,
+    visit: &mut impl FnMut(&Hit) -> bool,
+) -> bool {
+    let mut from = from;
+    for _ in 0..MAX_CSG_STEPS {
+        let Some(hit) = operand.hit(ray, from, t_max) else {
+            return true;
+        };
+        if !visit(&hit) {
+            return false;
+        }
+        from = beyond(hit.t);
+    }
+    true
+}
+
 /// The next distance to look beyond a hit at `t`, so that it is not found
 /// again.
 fn beyond(t: f64) -> f64 {
@@ -228,15 +276,31 @@ fn beyond(t: f64) -> f64 {
 }
 
 impl Csg {
-    /// Walks the boundary crossings of both operands in order and reports
-    /// the first at which the combination's inside-ness changes. Whether
-    /// the ray starts inside an operand is read from its first crossing:
-    /// leaving (normal along the ray) means inside.
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        let mut first = None;
+        self.each_crossing(ray, t_min, t_max, &mut |hit| {
+            first = Some(*hit);
+            false
+        });
+        first
+    }
+
+    /// Walks the boundary crossings of both operands in order and offers
+    /// `visit` each at which the combination's inside-ness changes, until
+    /// it returns false; returns whether it never did. Whether the ray
+    /// starts inside an operand is read from its first crossing: leaving
+    /// (normal along the ray) means inside.
+    fn each_crossing(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        visit: &mut impl FnMut(&Hit) -> bool,
+    ) -> bool {
         // Only the first crossing needs the whole ray (for inside-ness);
         // a ray that misses the bounds meets no crossing at all.
         if !may_hit(&self.bounds, ray, t_min, f64::INFINITY) {
-            return None;
+            return true;
         }
         let [a, b] = &self.operands;
         let leaving = |hit: &Option<Hit>| hit.is_some_and(|h| h.normal.dot(ray.direction) > 0.0);
@@ -247,11 +311,7 @@ impl Csg {
             // `a` stays as it is up to `t_max`, so only `b`'s crossings
             // can change the combination, and its inside-ness is not
             // needed.
-            return if self.turns_with_b(in_a) {
-                b.hit(ray, t_min, t_max).map(|hit| self.crossing_of_b(hit))
-            } else {
-                None
-            };
+            return !self.turns_with_b(in_a) || self.each_crossing_of_b(ray, t_min, t_max, visit);
         };
         let mut next_a = Some(a_changes);
         // While `a` stays as it is and `b` cannot change the combination,
@@ -270,11 +330,18 @@ impl Csg {
                 (Some(ha), Some(hb)) if ha.t <= hb.t => (ha, true),
                 (Some(_), Some(hb)) => (hb, false),
                 // One operand no longer crosses before `t_max`: the
-                // combination changes at the other's next crossing, or
-                // never.
-                (Some(ha), None) => return self.turns_with_a(in_b).then_some(ha),
-                (None, Some(hb)) => return self.turns_with_b(in_a).then(|| self.crossing_of_b(hb)),
-                (None, None) => return None,
+                // combination changes at each of the other's crossings,
+                // or never.
+                (Some(ha), None) => {
+                    return !self.turns_with_a(in_b)
+                        || (visit(&ha) && each_crossing_of(a, ray, beyond(ha.t), t_max, visit))
+                }
+                (None, Some(hb)) => {
+                    return !self.turns_with_b(in_a)
+                        || (visit(&self.crossing_of_b(hb))
+                            && self.each_crossing_of_b(ray, beyond(hb.t), t_max, visit))
+                }
+                (None, None) => return true,
             };
             let was_inside = self.op.combine(in_a, in_b);
             if from_a {
@@ -282,8 +349,10 @@ impl Csg {
             } else {
                 in_b = !in_b;
             }
-            if self.op.combine(in_a, in_b) != was_inside {
-                return Some(if from_a { hit } else { self.crossing_of_b(hit) });
+            if self.op.combine(in_a, in_b) != was_inside
+                && !visit(&if from_a { hit } else { self.crossing_of_b(hit) })
+            {
+                return false;
             }
             // Crossings past `t_max` change nothing reported, so the
             // operands are asked only up to it from here on.
@@ -293,7 +362,21 @@ impl Csg {
                 next_b = b.hit(ray, beyond(hit.t), t_max);
             }
         }
-        None
+        true
+    }
+
+    /// Offers `visit` the crossings of `b` from `from` as crossings of the
+    /// combination.
+    fn each_crossing_of_b(
+        &self,
+        ray: &Ray,
+        from: f64,
+        t_max: f64,
+        visit: &mut impl FnMut(&Hit) -> bool,
+    ) -> bool {
+        each_crossing_of(&self.operands[1], ray, from, t_max, &mut |hit| {
+            visit(&self.crossing_of_b(*hit))
+        })
     }
 
     /// Whether crossing `a` changes the combination while `b`'s
@@ -359,18 +442,8 @@ impl World {
         t_max: f64,
         mut visit: impl FnMut(&Hit) -> bool,
     ) -> bool {
-        let mut crossings_of = |object: &Object| {
-            let mut from = t_min;
-            while let Some(hit) = object.hit(ray, from, t_max) {
-                if !visit(&hit) {
-                    return false;
-                }
-                // As far on as a ray spawned at the hit starts, so that
-                // the surface is not met again.
-                from = hit.t + EPSILON;
-            }
-            true
-        };
+        let mut crossings_of =
+            |object: &Object| object.each_crossing(ray, t_min, t_max, &mut visit);
         self.unbounded.iter().all(&mut crossings_of)
             && self.bvh.all_objects(ray, t_min, t_max, crossings_of)
     }
