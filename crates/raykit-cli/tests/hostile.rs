@@ -185,7 +185,7 @@ fn an_exponential_macro_stops_at_the_expansion_budget() {
     let run = Scenes::new().write("laughs.ray", scene).check("laughs.ray");
     run.assert_exit(1);
     run.assert_says("[expansion-limit] Error");
-    run.assert_says("the max_expanded_tokens limit");
+    run.assert_says("the expansion-tokens limit");
     run.assert_says("laughs.ray:44:8");
 }
 
@@ -215,7 +215,7 @@ fn a_thousand_deep_include_chain_stops_at_the_depth_limit() {
     let run = scenes.check("chain0.ray");
     run.assert_exit(1);
     run.assert_says(
-        "[include-depth] Error: includes nest more than 64 deep (the max_include_depth limit)",
+        "[include-depth] Error: includes nest more than 64 deep (the include-depth limit)",
     );
     run.assert_says("chain64.ray:1:11");
     assert!(!run.text().contains("chain66.ray"), "{}", run.excerpt());

@@ -474,7 +474,7 @@ impl Preprocessor<'_> {
                     self.report(Diagnostic::error(
                         "include-depth",
                         path_span,
-                        format!("includes nest more than {limit} deep (the max_include_depth limit); `{requested}` is not read"),
+                        format!("includes nest more than {limit} deep (the include-depth limit); `{requested}` is not read"),
                     ));
                     return;
                 }

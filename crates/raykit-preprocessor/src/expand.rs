@@ -336,7 +336,7 @@ impl Preprocessor<'_> {
             "expansion-depth",
             span,
             format!(
-                "macro expansions nest more than {limit} deep (the max_expansion_depth limit); `{macro_name}` is left unexpanded"
+                "macro expansions nest more than {limit} deep, the most raykit follows; `{macro_name}` is left unexpanded"
             ),
         ));
     }

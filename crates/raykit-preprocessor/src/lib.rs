@@ -489,7 +489,7 @@ impl<'a> Preprocessor<'a> {
             Diagnostic::error(
                 "expansion-limit",
                 span,
-                format!("the scene expands to more than {limit} tokens (the max_expanded_tokens limit); preprocessing stopped here"),
+                format!("the scene expands to more than {limit} tokens (the expansion-tokens limit); preprocessing stopped here"),
             )
             .with_note("a macro that uses another macro several times, level upon level, doubles its output at every level"),
         );
@@ -663,7 +663,7 @@ impl<'a> Preprocessor<'a> {
 const MAX_INVALID_CHARACTER_REPORTS: usize = 100;
 
 fn too_large_message(name: &str, size: u64, limit: u64) -> String {
-    format!("`{name}` is {size} bytes, more than the max_file_size limit of {limit} bytes")
+    format!("`{name}` is {size} bytes, more than the file-size limit of {limit} bytes")
 }
 
 /// The text of the synthetic `<command line>` file: one `#define` per -D.

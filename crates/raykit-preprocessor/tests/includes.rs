@@ -233,7 +233,7 @@ fn deep_include_chain_hits_the_limit() {
     assert_eq!(run.error_codes(), vec!["include-depth"]);
     let diagnostic = &run.pre.diagnostics[0];
     assert!(diagnostic.message.contains("64"), "{}", diagnostic.message);
-    assert!(diagnostic.message.contains("max_include_depth"));
+    assert!(diagnostic.message.contains("the include-depth limit"));
     assert_eq!(diagnostic.notes.len(), 64);
     assert_eq!(run.pre.tokens.len(), 2 * 65);
     let small = Options {
@@ -372,7 +372,9 @@ fn oversized_files_are_refused() {
     };
     let run = run_memory(&loader, "/s/scene.ray", &options);
     assert_eq!(run.error_codes(), vec!["file-too-large"]);
-    assert!(run.pre.diagnostics[0].message.contains("max_file_size"));
+    assert!(run.pre.diagnostics[0]
+        .message
+        .contains("the file-size limit"));
     assert_eq!(run.text(), "sphere");
     let tiny = Options {
         limits: Limits {

@@ -36,7 +36,7 @@ fn billion_laughs_stops_at_the_token_limit() {
         "{}",
         diagnostic.message
     );
-    assert!(diagnostic.message.contains("max_expanded_tokens"));
+    assert!(diagnostic.message.contains("the expansion-tokens limit"));
     assert_eq!(run.db.text(diagnostic.span), "L30");
     assert!(run.pre.tokens.len() < 1000);
 }
@@ -102,7 +102,8 @@ fn long_chains_of_macros_hit_the_depth_limit() {
     assert_eq!(run.error_codes(), vec!["expansion-depth"]);
     let diagnostic = &run.pre.diagnostics[0];
     assert!(
-        diagnostic.message.contains("256") && diagnostic.message.contains("max_expansion_depth")
+        diagnostic.message.contains("256")
+            && diagnostic.message.contains("the most raykit follows")
     );
     assert_eq!(run.text(), "M256 M256");
 }
