@@ -136,26 +136,15 @@ static STOP_SIGNAL: AtomicI32 = AtomicI32::new(0);
 /// Writes begun and not yet finished.
 static WRITES_UNDER_WAY: AtomicUsize = AtomicUsize::new(0);
 
-const SIGHUP: c_int = 1;
-const SIGINT: c_int = 2;
-const SIGTERM: c_int = 15;
-
-extern "C" {
-    // Two calls of the C library, declared here rather than through a
-    // crate for them: `signal` installs a handler, `_exit` ends the process
-    // at once and may be called from one.
-    fn signal(signum: c_int, handler: extern "C" fn(c_int)) -> usize;
-    fn _exit(status: c_int) -> !;
-}
-
 /// Makes SIGINT, SIGTERM and SIGHUP wait for any write under way; see the
 /// module documentation. Called by the commands that write files.
 pub fn hold_interrupts_during_writes() {
-    for signum in [SIGHUP, SIGINT, SIGTERM] {
-        // SAFETY: `on_stop_signal` only touches atomics and calls `_exit`,
-        // both async-signal-safe.
+    let handler: extern "C" fn(c_int) = on_stop_signal;
+    for signum in [libc::SIGHUP, libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: `on_stop_signal` only touches atomics and calls `_exit`
+        // (which ends the process at once), both async-signal-safe.
         unsafe {
-            signal(signum, on_stop_signal);
+            libc::signal(signum, handler as libc::sighandler_t);
         }
     }
 }
@@ -165,7 +154,7 @@ extern "C" fn on_stop_signal(signum: c_int) {
     if WRITES_UNDER_WAY.load(Ordering::SeqCst) == 0 {
         // SAFETY: `_exit` is async-signal-safe; no write is under way, so
         // no temporary file exists.
-        unsafe { _exit(128 + signum) }
+        unsafe { libc::_exit(128 + signum) }
     }
 }
 
@@ -193,7 +182,7 @@ impl Drop for WriteGuard {
         if signum != 0 && before == 1 {
             // SAFETY: `_exit` ends the process; the last write is done and
             // its temporary file renamed or removed.
-            unsafe { _exit(128 + signum) }
+            unsafe { libc::_exit(128 + signum) }
         }
     }
 }

@@ -2,9 +2,12 @@
 
 use std::process::ExitCode;
 
+use raykit_lsp::SessionEnd;
+
 pub fn run() -> ExitCode {
     match raykit_lsp::run_stdio() {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(SessionEnd::ShutDown) => ExitCode::SUCCESS,
+        Ok(SessionEnd::Abandoned) => ExitCode::FAILURE,
         Err(err) => {
             eprintln!("error: cannot start the language server: {err}");
             ExitCode::from(2)

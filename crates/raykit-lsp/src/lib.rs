@@ -28,11 +28,19 @@ use tower_lsp_server::{LspService, Server};
 /// only an error response.
 pub const FAULT_INJECTION: &str = "RAYKIT_LSP_FAULT_INJECTION";
 
+/// How a session ended, which the protocol makes the process's status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SessionEnd {
+    /// The client asked for `shutdown` first: status 0.
+    ShutDown,
+    /// The client said `exit` without `shutdown`, or went away: status 1.
+    Abandoned,
+}
+
 /// Serves the protocol on standard input and output until the client says
-/// `exit` or goes away (closes either stream). As the protocol asks, the
-/// process then ends with status 0 if the client asked for `shutdown`
-/// first, and 1 otherwise: this function does not return in that case.
-pub fn run_stdio() -> std::io::Result<()> {
+/// `exit` or goes away (closes either stream). The caller should end the
+/// process soon after: a reader may still be blocked on standard input.
+pub fn run_stdio() -> std::io::Result<SessionEnd> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
@@ -65,8 +73,9 @@ pub fn run_stdio() -> std::io::Result<()> {
     // do not wait for the runtime's blocked reader, nor for an analysis or
     // preview still running on a blocking thread.
     runtime.shutdown_background();
-    if !shut_down.load(Ordering::Relaxed) {
-        std::process::exit(1);
-    }
-    Ok(())
+    Ok(if shut_down.load(Ordering::Relaxed) {
+        SessionEnd::ShutDown
+    } else {
+        SessionEnd::Abandoned
+    })
 }
