@@ -234,7 +234,7 @@ pub struct SurfaceDef {
 #[derive(Clone, PartialEq, Debug)]
 pub struct Surface {
     pub base: SurfaceBase,
-    pub components: Vec<SurfaceComponent>,
+    pub components: Box<[SurfaceComponent]>,
     pub span: Span,
 }
 
@@ -663,7 +663,7 @@ mod tests {
     #[test]
     fn the_tree_stays_narrow() {
         assert_eq!(std::mem::size_of::<Item>(), 48);
-        assert_eq!(std::mem::size_of::<Instance>(), 160);
+        assert_eq!(std::mem::size_of::<Instance>(), 152);
         assert_eq!(std::mem::size_of::<Primitive>(), 24);
     }
 }

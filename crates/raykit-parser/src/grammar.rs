@@ -378,7 +378,7 @@ impl<'s> Grammar<'s> {
             }
             Ok(Some(Surface {
                 base,
-                components: found,
+                components: found.into_boxed_slice(),
                 span: c.span(SimpleSpan::from(start..here(inp))),
             }))
         })

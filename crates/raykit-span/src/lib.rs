@@ -21,11 +21,13 @@ pub struct Span {
 }
 
 impl Span {
+    #[inline]
     pub fn new(file: FileId, start: u32, end: u32) -> Self {
         debug_assert!(start <= end);
         Span { file, start, end }
     }
 
+    #[inline]
     pub fn len(&self) -> u32 {
         self.end - self.start
     }
@@ -34,12 +36,14 @@ impl Span {
         self.start == self.end
     }
 
+    #[inline]
     pub fn range(&self) -> std::ops::Range<usize> {
         self.start as usize..self.end as usize
     }
 
     /// The smallest span covering both; when they lie in different files
     /// (a node that starts in an include and ends outside it) `self` wins.
+    #[inline]
     pub fn join(self, other: Span) -> Span {
         if self.file != other.file {
             return self;
@@ -126,6 +130,7 @@ impl SourceFile {
         bytes
     }
 
+    #[inline]
     pub fn slice(&self, span: Span) -> &str {
         &self.text[span.range()]
     }
@@ -283,6 +288,7 @@ impl SourceDb {
         FileId(self.files.len() as u32 - 1)
     }
 
+    #[inline]
     pub fn get(&self, id: FileId) -> &SourceFile {
         &self.files[id.0 as usize]
     }
@@ -309,6 +315,7 @@ impl SourceDb {
         self.files.is_empty()
     }
 
+    #[inline]
     pub fn text(&self, span: Span) -> &str {
         self.get(span.file).slice(span)
     }
