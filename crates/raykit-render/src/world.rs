@@ -125,32 +125,6 @@ impl Object {
         }
     }
 
-    /// Offers `visit` each crossing of the object's surface between
-    /// `t_min` and `t_max` in order, until it returns false; returns
-    /// whether it never did.
-    pub fn each_crossing(
-        &self,
-        ray: &Ray,
-        t_min: f64,
-        t_max: f64,
-        visit: &mut impl FnMut(&Hit) -> bool,
-    ) -> bool {
-        if let Object::Csg(csg) = self {
-            // One walk, rather than one from each crossing to the next.
-            return csg.each_crossing(ray, t_min, t_max, visit);
-        }
-        let mut from = t_min;
-        while let Some(hit) = self.hit(ray, from, t_max) {
-            if !visit(&hit) {
-                return false;
-            }
-            // As far on as a ray spawned at the hit starts, so that the
-            // surface is not met again.
-            from = hit.t + EPSILON;
-        }
-        true
-    }
-
     pub fn bounds(&self) -> Option<Aabb> {
         match self {
             Object::Leaf(leaf) => leaf.bounds,
@@ -442,8 +416,22 @@ impl World {
         t_max: f64,
         mut visit: impl FnMut(&Hit) -> bool,
     ) -> bool {
-        let mut crossings_of =
-            |object: &Object| object.each_crossing(ray, t_min, t_max, &mut visit);
+        let mut crossings_of = |object: &Object| {
+            if let Object::Csg(csg) = object {
+                // One walk, rather than one from each crossing to the next.
+                return csg.each_crossing(ray, t_min, t_max, &mut visit);
+            }
+            let mut from = t_min;
+            while let Some(hit) = object.hit(ray, from, t_max) {
+                if !visit(&hit) {
+                    return false;
+                }
+                // As far on as a ray spawned at the hit starts, so that
+                // the surface is not met again.
+                from = hit.t + EPSILON;
+            }
+            true
+        };
         self.unbounded.iter().all(&mut crossings_of)
             && self.bvh.all_objects(ray, t_min, t_max, crossings_of)
     }
