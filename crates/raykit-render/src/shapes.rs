@@ -6,7 +6,7 @@
 //! A degenerate primitive (zero radius, collinear triangle, zero normal)
 //! becomes a shape that nothing hits, as it draws nothing in rayshade.
 
-use glam::{DVec2, DVec3};
+use glam::{DAffine3, DMat3, DVec2, DVec3};
 use raykit_scene::Primitive;
 
 use crate::ray::{Aabb, Ray};
@@ -170,6 +170,48 @@ impl Shape {
         })
     }
 
+    /// The shape where `matrix` puts it, for a sphere, disc, cylinder or
+    /// cone that `matrix` only moves, turns and scales evenly across its
+    /// axis, so that rays need not be taken into the shape's own space;
+    /// `None` for any other. (Its uv coordinates would change.)
+    pub fn placed(&self, matrix: &DAffine3) -> Option<Shape> {
+        let linear = matrix.matrix3;
+        match self {
+            Shape::Sphere { center, radius } => Some(Shape::Sphere {
+                center: matrix.transform_point3(*center),
+                radius: radius * even_scale(linear, [DVec3::X, DVec3::Y, DVec3::Z])?,
+            }),
+            Shape::Disc {
+                center,
+                normal,
+                radius,
+            } => Some(Shape::Disc {
+                center: matrix.transform_point3(*center),
+                normal: (linear.inverse().transpose() * *normal).try_normalize()?,
+                radius: radius * even_scale(linear, perpendiculars(*normal))?,
+            }),
+            Shape::Cone(c) => {
+                let scale = even_scale(linear, c.across)?;
+                let along = linear * c.axis;
+                let square = c
+                    .across
+                    .iter()
+                    .all(|a| (linear * *a).dot(along).abs() <= EVEN * scale * along.length());
+                let apex = c.base + c.axis * c.length;
+                let apex_radius = c.base_radius + c.slope * c.length;
+                square.then(|| {
+                    cone(
+                        matrix.transform_point3(c.base),
+                        c.base_radius * scale,
+                        matrix.transform_point3(apex),
+                        apex_radius * scale,
+                    )
+                })
+            }
+            _ => None,
+        }
+    }
+
     /// The box around the shape; `None` when it is unbounded (a plane).
     pub fn bounds(&self) -> Option<Aabb> {
         Some(match self {
@@ -262,6 +304,24 @@ impl Shape {
             Shape::Nothing => None,
         }
     }
+}
+
+/// How closely lengths must agree, and right angles stay right, for a
+/// transformation to count as even.
+const EVEN: f64 = 1e-12;
+
+/// How much `linear` stretches each of the orthonormal `axes`, when it
+/// stretches them alike and keeps them at right angles.
+fn even_scale<const N: usize>(linear: DMat3, axes: [DVec3; N]) -> Option<f64> {
+    let images = axes.map(|a| linear * a);
+    let scale = images[0].length();
+    let even = images.iter().enumerate().all(|(i, u)| {
+        (u.length() - scale).abs() <= EVEN * scale
+            && images[i + 1..]
+                .iter()
+                .all(|v| u.dot(*v).abs() <= EVEN * scale * scale)
+    });
+    (even && scale > 0.0 && scale.is_finite()).then_some(scale)
 }
 
 /// How far a circle of `radius` about unit `normal` reaches from its

@@ -170,6 +170,75 @@ fn plane_and_disc() {
 }
 
 #[test]
+fn shapes_placed_by_an_even_transformation_are_hit_where_their_rays_would_be() {
+    let turned = DAffine3::from_translation(DVec3::new(1.0, -2.0, 0.5))
+        * DAffine3::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+    // Scaled evenly across the z axis, and along it by another amount.
+    let across_z = turned * DAffine3::from_scale(DVec3::new(2.0, 2.0, 3.0));
+    let evenly = turned * DAffine3::from_scale(DVec3::splat(2.0));
+    let cases = [
+        (
+            Primitive::Sphere {
+                radius: 1.0,
+                center: DVec3::new(0.2, 0.0, 0.1),
+            },
+            evenly,
+        ),
+        (
+            Primitive::Disc {
+                radius: 1.0,
+                center: DVec3::new(0.0, 0.0, 0.5),
+                normal: DVec3::Z,
+            },
+            across_z,
+        ),
+        (
+            Primitive::Cone {
+                base_radius: 1.0,
+                base: DVec3::ZERO,
+                apex_radius: 0.4,
+                apex: DVec3::new(0.0, 0.0, 1.0),
+            },
+            across_z,
+        ),
+    ];
+    for (primitive, matrix) in cases {
+        let own = shape(primitive);
+        let placed = own.placed(&matrix).expect("kept its kind");
+        let normal_to_world = matrix.matrix3.inverse().transpose();
+        for i in 0..40 {
+            let target = matrix.transform_point3(DVec3::new(
+                (i % 7) as f64 * 0.3 - 0.9,
+                (i % 5) as f64 * 0.3 - 0.6,
+                (i % 3) as f64 * 0.4,
+            ));
+            let r = ray(
+                [9.0, -7.0, 5.0],
+                (target - DVec3::new(9.0, -7.0, 5.0)).into(),
+            );
+            let local = r.transformed(&matrix.inverse());
+            let expected = own.hit(&local, 1e-9, f64::INFINITY, false);
+            let hit = placed.hit(&r, 1e-9, f64::INFINITY, false);
+            assert_eq!(hit.is_some(), expected.is_some(), "{placed:?} ray {i}");
+            if let (Some(hit), Some(expected)) = (hit, expected) {
+                let normal = (normal_to_world * expected.normal).normalize();
+                assert!((hit.t - expected.t).abs() < 1e-9, "ray {i}");
+                assert!((hit.normal.normalize() - normal).length() < 1e-9, "ray {i}");
+            }
+        }
+    }
+    // Squashed across its axis, a cylinder is no longer one.
+    let cylinder = shape(Primitive::Cylinder {
+        radius: 1.0,
+        base: DVec3::ZERO,
+        apex: DVec3::Z,
+    });
+    assert!(cylinder
+        .placed(&DAffine3::from_scale(DVec3::new(1.0, 2.0, 1.0)))
+        .is_none());
+}
+
+#[test]
 fn cylinder_is_open_and_cone_slopes() {
     let c = shape(Primitive::Cylinder {
         radius: 1.0,

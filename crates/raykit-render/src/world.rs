@@ -619,6 +619,13 @@ impl Lowering<'_> {
             .map(|texture| texture.on_primitive(&matrix))
             .collect();
         let with_uv = textures.iter().any(TextureUse::maps_by_uv);
+        let (shape, placement) = match (placement, &context.moving) {
+            (Some(placement), None) if !with_uv => match shape.placed(&matrix) {
+                Some(placed) => (placed, None),
+                None => (shape, Some(placement)),
+            },
+            (placement, _) => (shape, placement),
+        };
         self.materials.push(Material {
             surface: self.scene.surface(context.surface).attributes,
             textures,
