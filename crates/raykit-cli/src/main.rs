@@ -4,6 +4,7 @@ mod check;
 mod files;
 mod fmt;
 mod lsp;
+mod memory;
 mod render;
 mod report;
 mod rule;
@@ -12,25 +13,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-
-// A scene is many small syntax-tree and scene nodes; mimalloc allocates
-// and frees them markedly faster than the system allocator.
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
-/// mimalloc's `mi_option_purge_delay` (the same in its v2 and v3 headers;
-/// the Rust bindings do not name it).
-const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
-
-/// By default mimalloc keeps freed pages for a while before it gives them
-/// back, so memory freed while a large scene is parsed (growing vectors,
-/// temporary argument lists) still counts when the syntax tree peaks:
-/// about a sixth of the peak on the 12 MB benchmark scene.
-fn return_freed_memory_at_once() {
-    // SAFETY: sets a plain integer option; mimalloc reads it when it next
-    // decides whether to purge.
-    unsafe { libmimalloc_sys::mi_option_set(MIMALLOC_PURGE_DELAY, 0) };
-}
 
 #[derive(Parser)]
 #[command(name = "raykit", version, about = "Tools for Rayshade 4.0 scene files")]
@@ -65,7 +47,6 @@ pub struct PreprocessArgs {
 }
 
 fn main() -> ExitCode {
-    return_freed_memory_at_once();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(err) => {

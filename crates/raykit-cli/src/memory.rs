@@ -1,0 +1,29 @@
+//! The allocator, and when it gives freed memory back.
+
+// A scene is many small syntax-tree and scene nodes; mimalloc allocates
+// and frees them markedly faster than the system allocator.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+/// mimalloc's `mi_option_purge_delay` (the same in its v2 and v3 headers;
+/// the Rust bindings do not name it).
+const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
+
+/// From this size on a scene is analysed with freed memory given back at
+/// once.
+const LARGE_SCENE_BYTES: usize = 1 << 20;
+
+/// By default mimalloc keeps freed pages for a while before it gives them
+/// back, so memory freed while a large scene is parsed (growing vectors,
+/// temporary argument lists) still counts when the syntax tree peaks:
+/// about a sixth of the peak on the 12 MB benchmark scene. For small
+/// scenes giving pages back costs time and saves nothing that matters (a
+/// folder of 1,000 of them made 2,566 `madvise` calls), so only a scene of
+/// [`LARGE_SCENE_BYTES`] or more turns it on, for the rest of the run.
+pub fn before_analysing(scene_bytes: usize) {
+    if scene_bytes >= LARGE_SCENE_BYTES {
+        // SAFETY: sets a plain integer option; mimalloc reads it when it
+        // next decides whether to purge.
+        unsafe { libmimalloc_sys::mi_option_set(MIMALLOC_PURGE_DELAY, 0) };
+    }
+}
