@@ -81,11 +81,24 @@ try {
   await page.waitForSelector(".squiggly-error", { timeout: 60000 });
   check("the error squiggle appears", true);
 
+  // Inlay hints arriving after the mouse came to rest can move the text
+  // from under it, and the hover then never opens: rest on `fov` again
+  // until it does.
   const fov = page.locator(".view-line span", { hasText: /^fov$/ }).first();
-  const box = await fov.boundingBox();
-  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
   const hover = page.locator(".monaco-hover-content", { hasText: "34.52" });
-  await hover.first().waitFor({ state: "visible", timeout: 30000 });
+  const hoverDeadline = Date.now() + 60000;
+  for (;;) {
+    try {
+      const box = await fov.boundingBox({ timeout: 5000 });
+      await page.mouse.move(0, 0);
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await hover.first().waitFor({ state: "visible", timeout: 5000 });
+      break;
+    } catch (error) {
+      // The line may be redrawn (and `fov` briefly gone) meanwhile.
+      if (Date.now() > hoverDeadline) throw error;
+    }
+  }
   check("the hover on fov shows the derived vfov", true);
 
   await page.waitForSelector(".colorpicker-color-decoration", { timeout: 30000 });
