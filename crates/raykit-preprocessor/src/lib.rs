@@ -443,8 +443,11 @@ impl<'a> Preprocessor<'a> {
         if let Some(path) = file.path.as_deref() {
             self.loaded.insert(files::normalize(path), root);
         }
-        // Scene text runs five to seven bytes a token.
-        self.out.tokens.reserve(file.text.len() / 5);
+        // Dense numeric scenes run four bytes a token; a reservation that
+        // falls short makes the vector grow by copying, and the copy costs
+        // more memory than capacity that is never written (untouched pages
+        // are not resident).
+        self.out.tokens.reserve(file.text.len() / 2);
         self.push_frame(root, None);
         self.warn_invalid_utf8(root);
         if !self.options.defines.is_empty() {
