@@ -50,13 +50,7 @@ fn symbol(item: &Item, text: &dyn Fn(Span) -> String) -> Option<Symbol> {
         children: Vec::new(),
     };
     Some(match &item.kind {
-        ItemKind::Eyep { .. }
-        | ItemKind::Lookp(_)
-        | ItemKind::Up(_)
-        | ItemKind::Fov { .. }
-        | ItemKind::Aperture(_)
-        | ItemKind::Focaldist(_)
-        | ItemKind::Eyesep(_) => leaf(text(item.keyword), SymbolKind::Camera, item.keyword),
+        kind if kind.is_camera() => leaf(text(item.keyword), SymbolKind::Camera, item.keyword),
         ItemKind::Light(light) => Symbol {
             detail: Some(text(light.kind_span)),
             ..leaf("light".to_owned(), SymbolKind::Light, item.keyword)

@@ -147,6 +147,22 @@ pub enum ItemKind {
     Invalid,
 }
 
+impl ItemKind {
+    /// `eyep`, `lookp`, `up`, `fov`, `aperture`, `focaldist`, `eyesep`.
+    pub fn is_camera(&self) -> bool {
+        matches!(
+            self,
+            ItemKind::Eyep { .. }
+                | ItemKind::Lookp(_)
+                | ItemKind::Up(_)
+                | ItemKind::Fov { .. }
+                | ItemKind::Aperture(_)
+                | ItemKind::Focaldist(_)
+                | ItemKind::Eyesep(_)
+        )
+    }
+}
+
 /// `eyep X Y Z` and the transforms written after it (which rayshade
 /// ignores).
 #[derive(Clone, PartialEq, Debug)]

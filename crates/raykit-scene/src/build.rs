@@ -43,13 +43,7 @@ impl Builder {
     /// item that is not about objects.
     pub(crate) fn item(&mut self, item: &ast::Item) {
         match &item.kind {
-            ItemKind::Eyep { .. }
-            | ItemKind::Lookp(_)
-            | ItemKind::Up(_)
-            | ItemKind::Fov { .. }
-            | ItemKind::Aperture(_)
-            | ItemKind::Focaldist(_)
-            | ItemKind::Eyesep(_) => self.camera_item(item),
+            kind if kind.is_camera() => self.camera_item(item),
             ItemKind::Light(light) => self.light(light, item),
             ItemKind::Atmosphere(atmosphere) => self.atmosphere(atmosphere, item),
             ItemKind::Define { name, value } => self.define(name, value, item),
