@@ -2,6 +2,8 @@
 //! the parser and the scene model. The expected numbers are read off the
 //! scene files by hand.
 
+mod support;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -10,7 +12,6 @@ use raykit_scene::{
     build, AggregateKind, BuildOptions, LightKind, NodeKind, Primitive, SceneBuild, SurfaceId,
     TextureKind,
 };
-use raykit_span::{SourceDb, SourceFile};
 
 const EXAMPLES: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -35,17 +36,12 @@ const ALL: [&str; 12] = [
 fn load_at(name: &str, options: &BuildOptions) -> SceneBuild {
     let path = Path::new(EXAMPLES).join(name);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut db = SourceDb::new();
-    let root = db.add(SourceFile::from_bytes(name, Some(path), bytes));
-    let options_pp = raykit_preprocessor::Options::default();
-    let pre = raykit_preprocessor::preprocess(
-        &mut db,
-        root,
-        &options_pp,
-        &raykit_preprocessor::DiskLoader,
+    let (preprocessed, parse) = support::parse(name, Some(path), bytes);
+    assert!(
+        preprocessed.diagnostics.is_empty(),
+        "{name}: {:?}",
+        preprocessed.diagnostics
     );
-    assert!(pre.diagnostics.is_empty(), "{name}: {:?}", pre.diagnostics);
-    let parse = raykit_parser::parse(&pre, &db, root);
     assert!(
         parse.diagnostics.is_empty(),
         "{name}: {:?}",
@@ -504,20 +500,8 @@ fn expressions_evaluate_for_editors() {
         "/../../../shared/scenes/rayshade4-examples"
     ));
     let path = dir.join("coin.ray");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut db = raykit_span::SourceDb::new();
-    let root = db.add(raykit_span::SourceFile::from_text(
-        "coin.ray",
-        Some(path),
-        text,
-    ));
-    let pre = raykit_preprocessor::preprocess(
-        &mut db,
-        root,
-        &Default::default(),
-        &raykit_preprocessor::DiskLoader,
-    );
-    let parse = raykit_parser::parse(&pre, &db, root);
+    let bytes = std::fs::read(&path).unwrap();
+    let parse = support::parse("coin.ray", Some(path), bytes).1;
     let built = raykit_scene::build(&parse.file, &Default::default());
     let coin = parse
         .file

@@ -2,22 +2,15 @@
 //! keep up with, builds completely. How fast is the benchmarks' business
 //! (`cargo bench -p raykit-cli --bench check`), not a test's.
 
+mod support;
+
 use raykit_scene::{build, BuildOptions};
-use raykit_span::{SourceDb, SourceFile};
 
 #[test]
 fn a_hundred_thousand_triangles_build_completely() {
     let text = raykit_scenegen::triangles(100_000);
     assert!(text.len() > 10_000_000, "{} bytes", text.len());
-    let mut db = SourceDb::new();
-    let root = db.add(SourceFile::from_text("triangles.ray", None, text));
-    let pre = raykit_preprocessor::preprocess(
-        &mut db,
-        root,
-        &Default::default(),
-        &raykit_preprocessor::DiskLoader,
-    );
-    let parse = raykit_parser::parse(&pre, &db, root);
+    let parse = support::parse("triangles.ray", None, text.into_bytes()).1;
     assert!(parse.diagnostics.is_empty());
 
     let built = build(&parse.file, &BuildOptions::default());

@@ -1,9 +1,10 @@
 //! Whatever the parser makes of arbitrary input, building a scene from it
 //! must not panic.
 
+mod support;
+
 use proptest::prelude::*;
 use raykit_scene::{build, BuildOptions, Convention};
-use raykit_span::{SourceDb, SourceFile};
 
 const WORDS: &[&str] = &[
     "eyep",
@@ -118,15 +119,7 @@ const WORDS: &[&str] = &[
 ];
 
 fn pipeline(text: String, convention: Convention) {
-    let mut db = SourceDb::new();
-    let root = db.add(SourceFile::from_text("fuzz.ray", None, text));
-    let pre = raykit_preprocessor::preprocess(
-        &mut db,
-        root,
-        &Default::default(),
-        &raykit_preprocessor::DiskLoader,
-    );
-    let parse = raykit_parser::parse(&pre, &db, root);
+    let parse = support::parse("fuzz.ray", None, text.into_bytes()).1;
     let built = build(
         &parse.file,
         &BuildOptions {
