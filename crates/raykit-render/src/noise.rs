@@ -39,9 +39,18 @@ pub fn floor(v: f64) -> f64 {
     }
 }
 
+/// Lattice points hash to table indices below this.
+const LATTICE_VALUES: usize = 256;
+/// The runs [`vector_noise`] reads start up to 8 entries past a lattice
+/// point's.
+const RUNS: usize = LATTICE_VALUES + 8;
+
 struct Tables {
     hash: [u16; HASH_SIZE],
-    random: [f64; RANDOM_TABLE_SIZE],
+    /// The run of [`random_numbers`] from each index, its first entry
+    /// (the value) already halved as every use takes it: adjacent numbers
+    /// for each lattice point, and the same products.
+    runs: [[f64; 4]; RUNS],
 }
 
 static TABLES: LazyLock<Tables> = LazyLock::new(Tables::new);
@@ -91,6 +100,25 @@ fn crc16(bytes: impl IntoIterator<Item = u8>) -> u16 {
     })
 }
 
+/// rayshade's table of pseudo-random numbers in [-1, 1).
+fn random_numbers() -> [f64; RANDOM_TABLE_SIZE] {
+    let mut random = [0.0; RANDOM_TABLE_SIZE];
+    for (i, entry) in random.iter_mut().enumerate() {
+        // The CRC of the bytes of the vector (i, i, i) * 0.12345, as
+        // a little-endian machine stores three doubles.
+        let component = (i as f64 * 0.12345).to_le_bytes();
+        let crc = crc16(
+            component
+                .iter()
+                .chain(&component)
+                .chain(&component)
+                .copied(),
+        );
+        *entry = f64::from(crc) * (2.0 / 65536.0) - 1.0;
+    }
+    random
+}
+
 impl Tables {
     fn new() -> Tables {
         let mut hash = [0u16; HASH_SIZE];
@@ -102,58 +130,62 @@ impl Tables {
             let j = (rng.uniform() * HASH_SIZE as f64) as usize;
             hash.swap(i, j);
         }
-        let mut random = [0.0; RANDOM_TABLE_SIZE];
-        for (i, entry) in random.iter_mut().enumerate() {
-            // The CRC of the bytes of the vector (i, i, i) * 0.12345, as
-            // a little-endian machine stores three doubles.
-            let component = (i as f64 * 0.12345).to_le_bytes();
-            let crc = crc16(
-                component
-                    .iter()
-                    .chain(&component)
-                    .chain(&component)
-                    .copied(),
-            );
-            *entry = f64::from(crc) * (2.0 / 65536.0) - 1.0;
-        }
-        Tables { hash, random }
+        let random = random_numbers();
+        let runs = std::array::from_fn(|i| {
+            let r = &random[i..i + 4];
+            [r[0] * 0.5, r[1], r[2], r[3]]
+        });
+        Tables { hash, runs }
     }
 
-    fn lattice(&self, x: i64, y: i64, z: i64) -> usize {
-        let mask = |v: i64| (v & 0xFFF) as usize;
-        let h = &self.hash;
-        usize::from(h[usize::from(h[usize::from(h[mask(x)]) ^ mask(y)]) ^ mask(z)]) & 0xFF
-    }
-
-    /// rayshade's INCRSUM: the contribution of lattice entry `m` at
+    /// rayshade's INCRSUM: the contribution of the run from `m` at
     /// `offset` from its lattice point, weighted by `weight`.
     fn contribution(&self, m: usize, weight: f64, offset: DVec3) -> f64 {
-        let r = &self.random[m..m + 4];
-        weight * (r[0] * 0.5 + r[1] * offset.x + r[2] * offset.y + r[3] * offset.z)
+        let [half, gx, gy, gz] = self.runs[m];
+        weight * (half + gx * offset.x + gy * offset.y + gz * offset.z)
     }
 
     /// Calls `each` with the table index, weight and offset of the eight
-    /// lattice points around `point`; `None` for a point too far out.
+    /// lattice points around `point`, x varying fastest; `None` for a
+    /// point too far out.
     fn for_each_corner(&self, point: DVec3, mut each: impl FnMut(usize, f64, DVec3)) -> bool {
         let shifted = point + DVec3::splat(LATTICE_SHIFT);
         if !shifted.is_finite() || shifted.abs().max_element() > 1e15 {
             return false;
         }
-        let cell = DVec3::new(floor(shifted.x), floor(shifted.y), floor(shifted.z));
-        let fraction = shifted - cell;
+        // Within that range the lattice index is read as an integer at
+        // once: `floor` and back would give the same number.
+        let below = |v: f64| {
+            let truncated = v as i64;
+            truncated - i64::from(truncated as f64 > v)
+        };
+        let (ix, iy, iz) = (below(shifted.x), below(shifted.y), below(shifted.z));
+        let fraction = shifted - DVec3::new(ix as f64, iy as f64, iz as f64);
         let s_curve = |t: f64| t * t * (3.0 - 2.0 * t);
-        let s = DVec3::new(
-            s_curve(fraction.x),
-            s_curve(fraction.y),
-            s_curve(fraction.z),
-        );
-        let (ix, iy, iz) = (cell.x as i64, cell.y as i64, cell.z as i64);
+        // Per axis, the near and far lattice point's weight and offset,
+        // worked out once rather than for each of the four corners that
+        // share them.
+        let axis = |f: f64| {
+            let s = s_curve(f);
+            ([1.0 - s, s], [f, f - 1.0])
+        };
+        let ((wx, ox), (wy, oy), (wz, oz)) = (axis(fraction.x), axis(fraction.y), axis(fraction.z));
+        // The hash nests x innermost, so the corners share its first two
+        // lookups. Masking keeps each index in the table (the entries are
+        // below its size anyway), sparing bounds checks.
+        let mask = |v: i64| (v & 0xFFF) as usize;
+        let h = |i: usize| usize::from(self.hash[i & 0xFFF]);
+        let hx = [h(mask(ix)), h(mask(ix + 1))];
+        let hxy = [0, 1, 2, 3].map(|c| h(hx[c & 1] ^ mask(iy + (c >> 1) as i64)));
+        let wxy = [0, 1, 2, 3].map(|c| wx[c & 1] * wy[c >> 1]);
         for corner in 0..8 {
-            let (dx, dy, dz) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
-            let pick = |d: i64, s: f64| if d == 1 { s } else { 1.0 - s };
-            let weight = pick(dx, s.x) * pick(dy, s.y) * pick(dz, s.z);
-            let offset = fraction - DVec3::new(dx as f64, dy as f64, dz as f64);
-            each(self.lattice(ix + dx, iy + dy, iz + dz), weight, offset);
+            let (dx, dy, dz) = (corner & 1, (corner >> 1) & 1, corner >> 2);
+            let m = h(hxy[corner & 3] ^ mask(iz + dz as i64)) & 0xFF;
+            each(
+                m,
+                wxy[corner & 3] * wz[dz],
+                DVec3::new(ox[dx], oy[dy], oz[dz]),
+            );
         }
         true
     }
@@ -289,9 +321,9 @@ mod tests {
         let mut seen = tables.hash.to_vec();
         seen.sort_unstable();
         assert!(seen.iter().enumerate().all(|(i, &v)| usize::from(v) == i));
-        assert!(tables.random.iter().all(|r| (-1.0..1.0).contains(r)));
+        assert!(random_numbers().iter().all(|r| (-1.0..1.0).contains(r)));
         // The first entry: the CRC of 24 zero bytes is 0.
-        assert_eq!(tables.random[0], -1.0);
+        assert_eq!(random_numbers()[0], -1.0);
     }
 
     #[test]
@@ -314,11 +346,58 @@ mod tests {
     fn at_a_lattice_point_noise_is_half_the_table_entry() {
         // Only the corner at the point itself weighs, at zero offset.
         let tables = &*TABLES;
-        let shifted = LATTICE_SHIFT as i64;
-        let m = tables.lattice(shifted + 2, shifted + 3, shifted + 4);
-        assert_eq!(noise(DVec3::new(2.0, 3.0, 4.0)), tables.random[m] * 0.5);
+        let shifted = LATTICE_SHIFT as usize;
+        let h = |i: usize| usize::from(tables.hash[i & 0xFFF]);
+        let m = h(h(h(shifted + 2) ^ ((shifted + 3) & 0xFFF)) ^ ((shifted + 4) & 0xFFF)) & 0xFF;
+        assert_eq!(noise(DVec3::new(2.0, 3.0, 4.0)), random_numbers()[m] * 0.5);
         let v = vector_noise(DVec3::new(2.0, 3.0, 4.0));
-        assert_eq!(v.y, tables.random[m + 4] * 0.5);
+        assert_eq!(v.y, random_numbers()[m + 4] * 0.5);
+    }
+
+    /// rayshade's Noise3 as written: each corner hashed, weighted and
+    /// offset on its own.
+    fn noise_as_rayshade_writes_it(point: DVec3) -> f64 {
+        let tables = &*TABLES;
+        let shifted = point + DVec3::splat(LATTICE_SHIFT);
+        let cell = DVec3::new(floor(shifted.x), floor(shifted.y), floor(shifted.z));
+        let fraction = shifted - cell;
+        let s = fraction * fraction * (DVec3::splat(3.0) - 2.0 * fraction);
+        let h = |i: i64| i64::from(tables.hash[(i & 0xFFF) as usize]);
+        let random = random_numbers();
+        let mut sum = 0.0;
+        for corner in 0..8 {
+            let d = DVec3::new(
+                (corner & 1) as f64,
+                ((corner >> 1) & 1) as f64,
+                (corner >> 2) as f64,
+            );
+            let pick = |d: f64, s: f64| if d == 1.0 { s } else { 1.0 - s };
+            let weight = pick(d.x, s.x) * pick(d.y, s.y) * pick(d.z, s.z);
+            let c = cell + d;
+            let m =
+                (h(h(h(c.x as i64) ^ (c.y as i64 & 0xFFF)) ^ (c.z as i64 & 0xFFF)) & 0xFF) as usize;
+            let o = fraction - d;
+            let r = &random[m..m + 4];
+            sum += weight * (r[0] * 0.5 + r[1] * o.x + r[2] * o.y + r[3] * o.z);
+        }
+        sum
+    }
+
+    #[test]
+    fn noise_is_rayshades_to_the_last_bit() {
+        for i in 0..2000 {
+            let i = f64::from(i);
+            let p = DVec3::new(
+                i * 0.371 - 300.0,
+                i * -0.113 + 7.0,
+                (i * 0.0731).sin() * 50.0,
+            );
+            assert_eq!(
+                noise(p).to_bits(),
+                noise_as_rayshade_writes_it(p).to_bits(),
+                "{p}"
+            );
+        }
     }
 
     #[test]
