@@ -32,7 +32,7 @@
 //! # A keyword-led layout engine
 //!
 //! Rayshade's syntax is keyword-led, so item boundaries are found from
-//! keywords even where a macro hides the arguments ([`shape`] holds what
+//! keywords even where a macro hides the arguments (`shape.rs` holds what
 //! the engine knows: which keywords start items, which start continuation
 //! clauses, the surface components' value counts, the vertex shapes).
 //! Significant tokens are first grouped into atoms (a signed number, a
