@@ -261,14 +261,14 @@ impl Shape {
     }
 
     /// The nearest hit with `t` in `(t_min, t_max)`. Without `with_uv`
-    /// spheres, cones, cylinders and tori leave `uv` at 0 and spare its
-    /// arc tangents.
+    /// spheres, boxes, cones, cylinders and tori leave `uv` at 0 and spare
+    /// working it out.
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, with_uv: bool) -> Option<ShapeHit> {
         match self {
             Shape::Sphere { center, radius } => {
                 sphere_hit(*center, *radius, ray, t_min, t_max, with_uv)
             }
-            Shape::Box { low, high } => box_hit(*low, *high, ray, t_min, t_max),
+            Shape::Box { low, high } => box_hit(*low, *high, ray, t_min, t_max, with_uv),
             Shape::Plane { point, normal } => {
                 let t = plane_t(*point, *normal, ray)?;
                 (t > t_min && t < t_max).then(|| {
@@ -385,7 +385,14 @@ fn sphere_hit(
     Some(ShapeHit { t, normal, uv })
 }
 
-fn box_hit(low: DVec3, high: DVec3, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+fn box_hit(
+    low: DVec3,
+    high: DVec3,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    with_uv: bool,
+) -> Option<ShapeHit> {
     let inverse = ray.inverse_direction;
     let t0 = (low - ray.origin) * inverse;
     let t1 = (high - ray.origin) * inverse;
@@ -418,18 +425,18 @@ fn box_hit(low: DVec3, high: DVec3, ray: &Ray, t_min: f64, t_max: f64) -> Option
     let p = ray.at(t);
     let mid = (low + high) * 0.5;
     normal[axis] = if p[axis] >= mid[axis] { 1.0 } else { -1.0 };
-    let size = (high - low).max(DVec3::splat(f64::MIN_POSITIVE));
-    let local = (p - low) / size;
-    let (u, v) = match axis {
-        0 => (local.y, local.z),
-        1 => (local.x, local.z),
-        _ => (local.x, local.y),
+    let uv = if with_uv {
+        let size = (high - low).max(DVec3::splat(f64::MIN_POSITIVE));
+        let local = (p - low) / size;
+        match axis {
+            0 => DVec2::new(local.y, local.z),
+            1 => DVec2::new(local.x, local.z),
+            _ => DVec2::new(local.x, local.y),
+        }
+    } else {
+        DVec2::ZERO
     };
-    Some(ShapeHit {
-        t,
-        normal,
-        uv: DVec2::new(u, v),
-    })
+    Some(ShapeHit { t, normal, uv })
 }
 
 fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64) -> Shape {

@@ -111,16 +111,7 @@ impl Object {
         match self {
             Object::Leaf(leaf) => leaf.hit(ray, t_min, t_max),
             Object::Group(Members::Clustered(members)) => members.hit(ray, t_min, t_max),
-            Object::Group(Members::Listed(members)) => {
-                let mut nearest: Option<Hit> = None;
-                for member in members.iter() {
-                    let limit = nearest.map_or(t_max, |h| h.t);
-                    if let Some(hit) = member.hit(ray, t_min, limit) {
-                        nearest = Some(hit);
-                    }
-                }
-                nearest
-            }
+            Object::Group(Members::Listed(members)) => nearest_member(members, ray, t_min, t_max),
             Object::Csg(csg) => csg.hit(ray, t_min, t_max),
         }
     }
@@ -135,6 +126,21 @@ impl Object {
             Object::Csg(csg) => csg.bounds,
         }
     }
+}
+
+/// The nearest hit on the members of a list. (Kept out of line, as
+/// [`Csg::hit`] is, so that the frequent hit on a leaf does not set up
+/// the stack these need.)
+#[inline(never)]
+fn nearest_member(members: &[Object], ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+    let mut nearest: Option<Hit> = None;
+    for member in members {
+        let limit = nearest.map_or(t_max, |h| h.t);
+        if let Some(hit) = member.hit(ray, t_min, limit) {
+            nearest = Some(hit);
+        }
+    }
+    nearest
 }
 
 /// Whether `ray` can meet what lies in `bounds` between `t_min` and `t_max`.
@@ -250,6 +256,7 @@ fn beyond(t: f64) -> f64 {
 }
 
 impl Csg {
+    #[inline(never)]
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
         let mut first = None;
         self.each_crossing(ray, t_min, t_max, &mut |hit| {
