@@ -27,10 +27,17 @@ struct Node {
     axis: u8,
 }
 
+/// A tree at most this many inner nodes deep is walked with a stack of
+/// this size, which is quicker to set up than the deepest tree's.
+const SHALLOW: usize = 16;
+
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
     objects: Vec<Object>,
+    /// The most inner nodes on a path from the root: the most far children
+    /// a walk holds at once.
+    depth: usize,
 }
 
 impl Bvh {
@@ -51,7 +58,12 @@ impl Bvh {
             .iter()
             .map(|(_, _, i)| slots[*i].take().expect("each object once"))
             .collect();
-        Bvh { nodes, objects }
+        let depth = inner_depth(&nodes);
+        Bvh {
+            nodes,
+            objects,
+            depth,
+        }
     }
 
     /// The box around every object; empty when there are none.
@@ -107,22 +119,53 @@ impl Bvh {
         ray: &Ray,
         t_min: f64,
         t_max: f64,
-        mut visit: impl FnMut(&Object, f64) -> (bool, f64),
+        visit: impl FnMut(&Object, f64) -> (bool, f64),
     ) {
         if self.nodes.is_empty() {
             return;
         }
+        if self.depth <= SHALLOW {
+            self.walk_with::<SHALLOW>(ray, t_min, t_max, visit);
+        } else {
+            self.walk_with::<MAX_DEPTH>(ray, t_min, t_max, visit);
+        }
+    }
+
+    /// [`Bvh::walk`] with room for `DEPTH` far children, at least the
+    /// tree's depth.
+    fn walk_with<const DEPTH: usize>(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        mut visit: impl FnMut(&Object, f64) -> (bool, f64),
+    ) {
         let inverse = ray.inverse_direction;
+        let backwards = [
+            ray.direction.x < 0.0,
+            ray.direction.y < 0.0,
+            ray.direction.z < 0.0,
+        ];
         let mut limit = t_max;
-        let mut stack = [0u32; MAX_DEPTH + 2];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if !node.bounds.hit(ray.origin, inverse, t_min, limit) {
-                continue;
-            }
-            if node.count > 0 {
+        // The node being visited is held apart; the stack keeps the far
+        // children still to visit, one per level at most.
+        let mut current = 0u32;
+        let mut stack = [0u32; DEPTH];
+        let mut top = 0;
+        loop {
+            let node = &self.nodes[current as usize];
+            if node.bounds.hit(ray.origin, inverse, t_min, limit) {
+                if node.count == 0 {
+                    let (near, far) = if backwards[usize::from(node.axis) % 3] {
+                        (node.index, current + 1)
+                    } else {
+                        (current + 1, node.index)
+                    };
+                    stack[top] = far;
+                    top += 1;
+                    current = near;
+                    continue;
+                }
                 let start = node.index as usize;
                 for object in &self.objects[start..start + node.count as usize] {
                     let (stop, new_limit) = visit(object, limit);
@@ -131,18 +174,30 @@ impl Bvh {
                     }
                     limit = new_limit;
                 }
-            } else {
-                let (near, far) = if ray.direction[node.axis as usize] < 0.0 {
-                    (node.index, stack[top] + 1)
-                } else {
-                    (stack[top] + 1, node.index)
-                };
-                stack[top] = far;
-                stack[top + 1] = near;
-                top += 2;
             }
+            if top == 0 {
+                return;
+            }
+            top -= 1;
+            current = stack[top];
         }
     }
+}
+
+/// The most inner nodes on a path from the root of `nodes` (each inner
+/// node's children come after it).
+fn inner_depth(nodes: &[Node]) -> usize {
+    let mut depths = vec![0; nodes.len()];
+    let mut deepest = 0;
+    for (i, node) in nodes.iter().enumerate() {
+        if node.count == 0 {
+            let depth = depths[i] + 1;
+            depths[i + 1] = depth;
+            depths[node.index as usize] = depth;
+            deepest = deepest.max(depth);
+        }
+    }
+    deepest
 }
 
 fn surface_area(bounds: &Aabb) -> f64 {
