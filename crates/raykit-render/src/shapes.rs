@@ -263,6 +263,10 @@ impl Shape {
     /// The nearest hit with `t` in `(t_min, t_max)`. Without `with_uv`
     /// spheres, boxes, cones, cylinders and tori leave `uv` at 0 and spare
     /// working it out.
+    ///
+    /// Tori, blobs and heightfields are hit out of line: their stack
+    /// (a blob's cache of quartics) would otherwise be set up for every
+    /// shape.
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, with_uv: bool) -> Option<ShapeHit> {
         match self {
             Shape::Sphere { center, radius } => {
@@ -659,6 +663,7 @@ impl Heightfield {
         nearest
     }
 
+    #[inline(never)]
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
         let bounds = self.bounds();
         let inverse = ray.inverse_direction;
@@ -776,6 +781,7 @@ impl Polygon {
 }
 
 impl Torus {
+    #[inline(never)]
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, with_uv: bool) -> Option<ShapeHit> {
         // In the torus's frame, with the ray's direction normalised so that
         // the quartic's coefficients stay well scaled.
@@ -922,6 +928,7 @@ impl Blob {
         })
     }
 
+    #[inline(never)]
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
         // Each element's interval and quartic along the ray, worked out
         // once for the first BLOB_CACHE elements rather than twice per
