@@ -266,7 +266,8 @@ impl Shape {
     ///
     /// Tori, blobs and heightfields are hit out of line: their stack
     /// (a blob's cache of quartics) would otherwise be set up for every
-    /// shape.
+    /// shape, and the rest is small enough to inline into a leaf's hit.
+    #[inline]
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64, with_uv: bool) -> Option<ShapeHit> {
         match self {
             Shape::Sphere { center, radius } => {

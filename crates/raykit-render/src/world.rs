@@ -201,20 +201,20 @@ impl Leaf {
             Some(moments) => moments.get(ray.moment % moments.len()),
             None => self.placement.as_deref(),
         };
-        let (hit, normal) = match placement {
+        // One call of the shape's hit for both cases, so that it is
+        // inlined once.
+        let local;
+        let traced = match placement {
             Some(placement) => {
-                let local = ray.transformed(&placement.object_from_world);
-                let hit = self.shape.hit(&local, t_min, t_max, self.with_uv)?;
-                (hit, placement.normal_to_world * hit.normal)
+                local = ray.transformed(&placement.object_from_world);
+                &local
             }
-            None => {
-                let hit = self.shape.hit(ray, t_min, t_max, self.with_uv)?;
-                (hit, hit.normal)
-            }
+            None => ray,
         };
+        let hit = self.shape.hit(traced, t_min, t_max, self.with_uv)?;
         Some(Hit {
             t: hit.t,
-            normal,
+            normal: placement.map_or(hit.normal, |p| p.normal_to_world * hit.normal),
             uv: hit.uv,
             material: self.material,
         })
