@@ -150,17 +150,24 @@ impl Tables {
     /// point too far out.
     fn for_each_corner(&self, point: DVec3, mut each: impl FnMut(usize, f64, DVec3)) -> bool {
         let shifted = point + DVec3::splat(LATTICE_SHIFT);
-        if !shifted.is_finite() || shifted.abs().max_element() > 1e15 {
+        // (NaN fails the comparison too.)
+        if !shifted.abs().cmple(DVec3::splat(1e15)).all() {
             return false;
         }
-        // Within that range the lattice index is read as an integer at
-        // once: `floor` and back would give the same number.
+        // Within that range, adding 1.5 * 2^52 rounds a coordinate to the
+        // nearest whole number exactly, and leaves that number in the low
+        // bits of the sum, offset by 2^51 (a multiple of the hash table's
+        // size): the floor and its index without converting to integers.
+        const ROUNDING: f64 = 6_755_399_441_055_744.0;
         let below = |v: f64| {
-            let truncated = v as i64;
-            truncated - i64::from(truncated as f64 > v)
+            let sum = v + ROUNDING;
+            let nearest = sum - ROUNDING;
+            let down = nearest > v;
+            let floor = if down { nearest - 1.0 } else { nearest };
+            (floor, sum.to_bits() as i64 - i64::from(down))
         };
-        let (ix, iy, iz) = (below(shifted.x), below(shifted.y), below(shifted.z));
-        let fraction = shifted - DVec3::new(ix as f64, iy as f64, iz as f64);
+        let ((cx, ix), (cy, iy), (cz, iz)) = (below(shifted.x), below(shifted.y), below(shifted.z));
+        let fraction = shifted - DVec3::new(cx, cy, cz);
         let s_curve = |t: f64| t * t * (3.0 - 2.0 * t);
         // Per axis, the near and far lattice point's weight and offset,
         // worked out once rather than for each of the four corners that
@@ -385,13 +392,24 @@ mod tests {
 
     #[test]
     fn noise_is_rayshades_to_the_last_bit() {
-        for i in 0..2000 {
+        let spread = (0..2000).map(|i| {
             let i = f64::from(i);
-            let p = DVec3::new(
+            DVec3::new(
                 i * 0.371 - 300.0,
                 i * -0.113 + 7.0,
                 (i * 0.0731).sin() * 50.0,
-            );
+            )
+        });
+        // Lattice points and halves (where rounding ties), and points
+        // whose shifted coordinates are negative or far out.
+        let edges = [
+            DVec3::new(2.0, -3.0, 0.0),
+            DVec3::new(0.5, -0.5, 1.5),
+            DVec3::new(-1e6, -1e6 - 0.5, -1e6 + 0.5),
+            DVec3::new(-1e6 - 3.7, -2e6 + 0.25, -7.5e8 - 0.125),
+            DVec3::new(9e14 + 0.5, -9e14, 1e6 - 1e-9),
+        ];
+        for p in spread.chain(edges) {
             assert_eq!(
                 noise(p).to_bits(),
                 noise_as_rayshade_writes_it(p).to_bits(),
