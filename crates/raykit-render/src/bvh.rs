@@ -141,11 +141,10 @@ impl Bvh {
         mut visit: impl FnMut(&Object, f64) -> (bool, f64),
     ) {
         let inverse = ray.inverse_direction;
-        let backwards = [
-            ray.direction.x < 0.0,
-            ray.direction.y < 0.0,
-            ray.direction.z < 0.0,
-        ];
+        // Bit i: whether the ray goes down axis i.
+        let backwards = u8::from(ray.direction.x < 0.0)
+            | (u8::from(ray.direction.y < 0.0) << 1)
+            | (u8::from(ray.direction.z < 0.0) << 2);
         let mut limit = t_max;
         // The node being visited is held apart; the stack keeps the far
         // children still to visit, one per level at most.
@@ -156,7 +155,7 @@ impl Bvh {
             let node = &self.nodes[current as usize];
             if node.bounds.hit(ray.origin, inverse, t_min, limit) {
                 if node.count == 0 {
-                    let (near, far) = if backwards[usize::from(node.axis) % 3] {
+                    let (near, far) = if (backwards >> node.axis) & 1 == 1 {
                         (node.index, current + 1)
                     } else {
                         (current + 1, node.index)
