@@ -896,7 +896,33 @@ struct Influence {
     quartic: [f64; 5],
     /// The most the element adds anywhere along the ray.
     peak: f64,
+    /// 1 - r^2/R^2 by the ray's parameter (constant term first), whose
+    /// square the field is, times the strength.
+    falloff: [f64; 3],
+    /// The strength where it is positive, else 0: what may add to the
+    /// field.
+    adding: f64,
 }
+
+impl Influence {
+    /// The most the element adds between `start` and `end`, inside its
+    /// sphere: where the falloff, a downward parabola, comes nearest its
+    /// top.
+    fn most_between(&self, start: f64, end: f64) -> f64 {
+        let [g0, g1, g2] = self.falloff;
+        if g2 >= 0.0 {
+            return self.peak;
+        }
+        let t = (-g1 / (2.0 * g2)).clamp(start, end);
+        let g = g0 + t * (g1 + t * g2);
+        // (NaN, from an unbounded stretch, leaves the peak.)
+        self.peak.min(self.adding * g * g)
+    }
+}
+
+/// How far below the threshold a stretch's bound on the field must be to
+/// pass it over: much more than the bound's rounding.
+const BLOB_BOUND_MARGIN: f64 = 1e-6;
 
 impl Blob {
     /// What element `e` adds to the field along `ray`; `None` where the
@@ -926,6 +952,8 @@ impl Blob {
                 s * g2 * g2,
             ],
             peak: s.max(0.0) * closest * closest,
+            falloff: [g0, g1, g2],
+            adding: s.max(0.0),
         })
     }
 
@@ -961,7 +989,7 @@ impl Blob {
             }
             let middle = 0.5 * (start + end);
             let mut sum = [-self.threshold, 0.0, 0.0, 0.0, 0.0];
-            let mut most = 0.0;
+            let (mut most, mut most_here) = (0.0, 0.0);
             for i in 0..self.elements.len() {
                 if let Some(influence) = along(i) {
                     let [enter, leave] = influence.interval;
@@ -970,12 +998,18 @@ impl Blob {
                             *total += c;
                         }
                         most += influence.peak;
+                        most_here += influence.most_between(start, end);
                     }
                 }
             }
             // Where the field cannot reach the threshold there is no root
-            // to look for.
-            if most >= self.threshold && sum[1..].iter().any(|c| *c != 0.0) {
+            // to look for: anywhere along the ray, or (clear of rounding)
+            // in this stretch.
+            let margin = BLOB_BOUND_MARGIN * self.threshold.abs().max(1.0);
+            if most >= self.threshold
+                && most_here >= self.threshold - margin
+                && sum[1..].iter().any(|c| *c != 0.0)
+            {
                 if let Some(t) = smallest_root_above(&sum, start, end) {
                     let p = ray.at(t);
                     let mut outward = DVec3::ZERO;
@@ -1106,4 +1140,40 @@ fn bisect(
         }
     }
     Some(0.5 * (a + b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use raykit_scene::objects::BlobElement;
+
+    #[test]
+    fn a_blob_elements_bound_on_a_stretch_holds_its_field_there() {
+        let element = BlobElement {
+            strength: 2.0,
+            radius: 1.5,
+            center: DVec3::new(0.3, 0.1, 0.0),
+        };
+        let blob = Blob {
+            threshold: 0.5,
+            elements: [element].into(),
+        };
+        let ray = Ray::new(DVec3::new(-4.0, 0.0, 0.2), DVec3::new(1.0, 0.05, 0.0));
+        let influence = blob.along(&element, &ray).expect("through the sphere");
+        let [enter, leave] = influence.interval;
+        let field = |t: f64| {
+            let c = influence.quartic;
+            c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
+        };
+        // Stretches before, around and after the nearest point.
+        let cuts = [0.0, 0.1, 0.45, 0.5, 0.55, 0.9, 1.0].map(|f| enter + f * (leave - enter));
+        for pair in cuts.windows(2) {
+            let bound = influence.most_between(pair[0], pair[1]);
+            assert!(bound <= influence.peak);
+            let samples = (0..=100).map(|k| pair[0] + (pair[1] - pair[0]) * f64::from(k) / 100.0);
+            let highest = samples.map(field).fold(f64::MIN, f64::max);
+            assert!(highest <= bound + 1e-12, "{pair:?}: {highest} > {bound}");
+            assert!(highest >= bound - 1e-3, "{pair:?}: {bound} is loose");
+        }
+    }
 }
