@@ -252,27 +252,35 @@ impl<'w> Tracer<'w> {
         };
         let point = ray.at(hit.t);
         let material = &self.world.materials[hit.material as usize];
-        let mut shading = ShadingPoint {
-            surface: material.surface,
-            normal: hit.normal,
+        // Textures change a copy of the surface; without any, it is read
+        // where it is.
+        let shaded;
+        let (surface, shading_normal) = if material.textures.is_empty() {
+            (&material.surface, hit.normal)
+        } else {
+            let mut shading = ShadingPoint {
+                surface: material.surface,
+                normal: hit.normal,
+            };
+            let mut context = HitContext {
+                ray,
+                uv: hit.uv,
+                sample,
+                samples_per_side: self.samples_per_side,
+                rng: &mut *rng,
+            };
+            for texture in material.textures.iter() {
+                texture.apply(point, &mut context, &mut shading);
+            }
+            shaded = shading;
+            (&shaded.surface, shaded.normal)
         };
-        let mut context = HitContext {
-            ray,
-            uv: hit.uv,
-            sample,
-            samples_per_side: self.samples_per_side,
-            rng: &mut *rng,
-        };
-        for texture in material.textures.iter() {
-            texture.apply(point, &mut context, &mut shading);
-        }
-        let surface = shading.surface;
         let entering = ray.direction.dot(hit.normal) < 0.0;
         // Opaque surfaces are lit on whichever side the ray sees.
-        let normal = if shading.normal.dot(ray.direction) < 0.0 {
-            shading.normal
+        let normal = if shading_normal.dot(ray.direction) < 0.0 {
+            shading_normal
         } else {
-            -shading.normal
+            -shading_normal
         };
         let mut color = surface.ambient * self.ambient_light;
         let mirror = ray.direction - 2.0 * ray.direction.dot(normal) * normal;
