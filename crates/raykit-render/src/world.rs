@@ -136,8 +136,13 @@ fn nearest_member(members: &[Object], ray: &Ray, t_min: f64, t_max: f64) -> Opti
     let mut nearest: Option<Hit> = None;
     for member in members {
         let limit = nearest.map_or(t_max, |h| h.t);
-        if let Some(hit) = member.hit(ray, t_min, limit) {
-            nearest = Some(hit);
+        // Leaves, most members, are hit here rather than in another call.
+        let hit = match member {
+            Object::Leaf(leaf) => leaf.hit(ray, t_min, limit),
+            other => other.hit(ray, t_min, limit),
+        };
+        if hit.is_some() {
+            nearest = hit;
         }
     }
     nearest
@@ -193,6 +198,7 @@ impl Csg {
 }
 
 impl Leaf {
+    #[inline]
     fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
         if !may_hit(&self.bounds, ray, t_min, t_max) {
             return None;
