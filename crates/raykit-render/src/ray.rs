@@ -132,8 +132,12 @@ impl Aabb {
         let t1 = (self.max - origin) * inverse_direction;
         // min/max ignore a NaN operand (0 * inf), which keeps axis-parallel
         // rays through a slab's face correct.
-        let near = t0.min(t1).max_element().max(t_min);
-        let far = t0.max(t1).min_element().min(t_max);
+        let near = t0.min(t1).max_element();
+        let far = t0.max(t1).min_element();
+        // Clipped as `f64::max` and `f64::min` would (a NaN gives way to
+        // the limit, which is never NaN), in one instruction each.
+        let near = if near > t_min { near } else { t_min };
+        let far = if far < t_max { far } else { t_max };
         near <= far
     }
 }
