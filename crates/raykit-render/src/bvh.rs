@@ -7,8 +7,9 @@ use glam::DVec3;
 use crate::ray::{Aabb, Ray};
 use crate::world::{Hit, Object};
 
-/// Objects per leaf at most, unless they cannot be split.
-const LEAF_SIZE: usize = 4;
+/// Objects per leaf at most, unless they cannot be split. (Two, not four:
+/// an object's hit costs more than a node's box.)
+const LEAF_SIZE: usize = 2;
 const BINS: usize = 12;
 /// Deeper than any tree built here can be: [`Bvh::build`] stops splitting
 /// before it.
