@@ -13,6 +13,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use raykit_preprocessor::FileLoader;
+use raykit_render::Resources;
 use raykit_scene::{NodeKind, Primitive, Scene, TextureKind};
 
 /// The setting that lifts the confinement.
@@ -127,28 +128,17 @@ impl FileLoader for ConfinedLoader<'_> {
 }
 
 /// The files drawing `scene` reads (heightfields, image textures,
-/// colormaps) that the policy refuses, each as a message naming it. A file
-/// is looked for as `raykit_render::Resources` looks for it: as written
-/// when absolute, else in each of `search_dirs` and then as written.
+/// colormaps) that the policy refuses, each as a message naming it; each
+/// is looked for where `resources` will look for it.
 pub fn refused_data_files(
     scene: &Scene,
-    search_dirs: &[PathBuf],
+    resources: &Resources,
     policy: &ReadPolicy,
 ) -> Vec<String> {
     let mut refused = Vec::new();
     for (what, name) in data_files(scene) {
-        let path = Path::new(name);
-        let candidates: Vec<PathBuf> = if path.is_absolute() {
-            vec![path.to_path_buf()]
-        } else {
-            search_dirs
-                .iter()
-                .map(|dir| dir.join(path))
-                .chain([path.to_path_buf()])
-                .collect()
-        };
-        if let Some(found) = candidates.iter().find(|candidate| candidate.is_file()) {
-            if let Err(why) = policy.check(found) {
+        if let Some(found) = resources.locate(name) {
+            if let Err(why) = policy.check(&found) {
                 refused.push(format!(
                     "the {what} `{name}` ({}) is not read: {why}",
                     found.display()

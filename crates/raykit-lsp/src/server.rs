@@ -601,14 +601,15 @@ fn preview(
         .into_iter()
         .chain(analysed.include_dirs.iter().cloned())
         .collect();
-    let refused = confine::refused_data_files(scene, &search_dirs, &analysed.policy);
+    let resources = raykit_render::Resources::new(search_dirs);
+    let refused = confine::refused_data_files(scene, &resources, &analysed.policy);
     if !refused.is_empty() {
         return Ok(serde_json::json!({ "png": null, "errors": refused }));
     }
     let options = raykit_render::RenderOptions {
         size: Some([width, height]),
         preview: true,
-        resources: raykit_render::Resources::new(search_dirs),
+        resources,
         cancel,
         ..raykit_render::RenderOptions::default()
     };

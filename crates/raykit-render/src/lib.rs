@@ -134,18 +134,22 @@ impl Resources {
         }
     }
 
-    fn read(&self, name: &str, what: &str, span: Span) -> Result<Vec<u8>, Box<Diagnostic>> {
+    /// The file a scene's `name` refers to: the name itself when absolute,
+    /// else the first of it in each search directory and then as written.
+    pub fn locate(&self, name: &str) -> Option<PathBuf> {
         let path = std::path::Path::new(name);
-        let candidates: Vec<PathBuf> = if path.is_absolute() {
-            vec![path.to_path_buf()]
-        } else {
-            self.search_dirs
-                .iter()
-                .map(|dir| dir.join(path))
-                .chain([path.to_path_buf()])
-                .collect()
-        };
-        let found = candidates.iter().find(|c| c.is_file()).ok_or_else(|| {
+        if path.is_absolute() {
+            return Some(path.to_path_buf()).filter(|path| path.is_file());
+        }
+        self.search_dirs
+            .iter()
+            .map(|dir| dir.join(path))
+            .chain([path.to_path_buf()])
+            .find(|candidate| candidate.is_file())
+    }
+
+    fn read(&self, name: &str, what: &str, span: Span) -> Result<Vec<u8>, Box<Diagnostic>> {
+        let found = self.locate(name).ok_or_else(|| {
             Diagnostic::error(
                 "file-not-found",
                 span,
@@ -153,7 +157,7 @@ impl Resources {
             )
             .with_note("raykit looks beside the scene, then in the -I directories")
         })?;
-        files::read_limited(found)
+        files::read_limited(&found)
             .map_err(|err| {
                 Diagnostic::error(
                     "file-unreadable",
