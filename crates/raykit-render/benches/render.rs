@@ -5,9 +5,14 @@
 //! process. Then the process's peak memory.
 //!
 //! Run with `cargo bench -p raykit-render --bench render`; the table goes
-//! into the README.
+//! into the README. With `RAYSHADE` naming a rayshade 4.0 binary, each
+//! example is also rendered by rayshade (`-R 256 256`, from the examples'
+//! folder, start-up included), alternating run by run with raykit's, and
+//! the speed-up is taken from those times: this machine's speed varies
+//! through the day, and only times taken side by side compare.
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use raykit_analysis::{analyze, AnalysisOptions, DiskLoader};
@@ -24,9 +29,10 @@ const RENDERS: &str = concat!(
 );
 const RUNS: usize = 3;
 
-/// rayshade 4.0's own times on this machine (ms, 256 x 256), from the
-/// reference renders' README.
-const RAYSHADE: &[(&str, u32)] = &[
+/// rayshade 4.0's own times on this kind of machine (ms, 256 x 256), from
+/// the reference renders' README: the comparison when no rayshade binary
+/// is at hand.
+const RAYSHADE_RECORDED: &[(&str, u32)] = &[
     ("mtv", 1109),
     ("glass", 845),
     ("solids", 306),
@@ -47,36 +53,65 @@ fn time(
     rayshade4: bool,
 ) -> Duration {
     (0..RUNS)
-        .map(|_| {
-            let start = Instant::now();
-            let mut options = AnalysisOptions {
-                keep_tokens: false,
-                ..Default::default()
-            };
-            if rayshade4 {
-                options.build.convention = Convention::Rayshade4;
-            }
-            let testcard = Path::new(RENDERS).join("assets/testcard.img");
-            options.preprocess.defines =
-                vec![("IMAGEFILE".into(), Some(testcard.display().to_string()))];
-            let analysis = analyze(
-                name,
-                path.map(Path::to_path_buf),
-                text.to_vec(),
-                &options,
-                &DiskLoader,
-            );
-            let render_options = RenderOptions {
-                size: Some([size, size]),
-                preview,
-                resources: Resources::new(vec![PathBuf::from(EXAMPLES)]),
-                ..Default::default()
-            };
-            render(&analysis.scene.scene, &render_options, &|_, _| {}).expect("renders");
-            start.elapsed()
-        })
+        .map(|_| render_once(name, text, path, size, preview, rayshade4))
         .min()
         .expect("runs")
+}
+
+fn render_once(
+    name: &str,
+    text: &[u8],
+    path: Option<&Path>,
+    size: u32,
+    preview: bool,
+    rayshade4: bool,
+) -> Duration {
+    let start = Instant::now();
+    let mut options = AnalysisOptions {
+        keep_tokens: false,
+        ..Default::default()
+    };
+    if rayshade4 {
+        options.build.convention = Convention::Rayshade4;
+    }
+    let testcard = Path::new(RENDERS).join("assets/testcard.img");
+    options.preprocess.defines = vec![("IMAGEFILE".into(), Some(testcard.display().to_string()))];
+    let analysis = analyze(
+        name,
+        path.map(Path::to_path_buf),
+        text.to_vec(),
+        &options,
+        &DiskLoader,
+    );
+    let render_options = RenderOptions {
+        size: Some([size, size]),
+        preview,
+        resources: Resources::new(vec![PathBuf::from(EXAMPLES)]),
+        ..Default::default()
+    };
+    render(&analysis.scene.scene, &render_options, &|_, _| {}).expect("renders");
+    start.elapsed()
+}
+
+/// One rayshade 4.0 run of an example at 256 x 256, as the reference
+/// renders were made (`-P` hands the `IMAGEFILE` macro to its cpp).
+fn rayshade_once(binary: &Path, name: &str) -> Duration {
+    let testcard = Path::new(RENDERS).join("assets/testcard.img");
+    let out = std::env::temp_dir().join("raykit-bench-rayshade.img");
+    let start = Instant::now();
+    let status = Command::new(binary)
+        .current_dir(EXAMPLES)
+        .args(["-R", "256", "256", "-P"])
+        .arg(format!("-DIMAGEFILE={}", testcard.display()))
+        .arg("-O")
+        .arg(&out)
+        .arg(format!("{name}.ray"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .expect("rayshade starts");
+    assert!(status.success(), "rayshade failed on {name}.ray");
+    start.elapsed()
 }
 
 /// A wavy surface of `n` x `n` quads, two triangles each, seen from above.
@@ -135,18 +170,38 @@ fn main() {
         .map(|n| n.trim_end_matches(".ray").to_owned())
         .collect();
     names.sort();
-    println!("| scene | 256 px, own sampling (ms) | rayshade 4.0 (ms) | speed-up | 256 px preview (ms) | 128 px preview (ms) |");
+    let rayshade = std::env::var_os("RAYSHADE").map(PathBuf::from);
+    let theirs_column = match rayshade {
+        Some(_) => "rayshade 4.0 here, side by side (ms)",
+        None => "rayshade 4.0, recorded (ms)",
+    };
+    println!("| scene | 256 px, own sampling (ms) | {theirs_column} | speed-up | 256 px preview (ms) | 128 px preview (ms) |");
     println!("| --- | --- | --- | --- | --- | --- |");
     for name in &names {
         let path = Path::new(EXAMPLES).join(format!("{name}.ray"));
         let text = std::fs::read(&path).expect("readable");
-        let full = time(name, &text, Some(&path), 256, false, true);
+        let recorded = RAYSHADE_RECORDED.iter().find(|(n, _)| n == name);
+        let (full, theirs) = match (&rayshade, recorded) {
+            (Some(binary), Some(_)) => {
+                let (mut ours, mut theirs) = (Duration::MAX, Duration::MAX);
+                for _ in 0..RUNS {
+                    ours = ours.min(render_once(name, &text, Some(&path), 256, false, true));
+                    theirs = theirs.min(rayshade_once(binary, name));
+                }
+                (ours, Some(theirs.as_secs_f64() * 1000.0))
+            }
+            (None, Some((_, recorded))) => (
+                time(name, &text, Some(&path), 256, false, true),
+                Some(f64::from(*recorded)),
+            ),
+            (_, None) => (time(name, &text, Some(&path), 256, false, true), None),
+        };
         let preview = time(name, &text, Some(&path), 256, true, true);
         let small = time(name, &text, Some(&path), 128, true, true);
-        let (theirs, speedup) = match RAYSHADE.iter().find(|(n, _)| n == name) {
-            Some((_, t)) => (
-                t.to_string(),
-                format!("{:.1}x", f64::from(*t) / (full.as_secs_f64() * 1000.0)),
+        let (theirs, speedup) = match theirs {
+            Some(t) => (
+                format!("{t:.0}"),
+                format!("{:.1}x", t / (full.as_secs_f64() * 1000.0)),
             ),
             None => ("".into(), "".into()),
         };
