@@ -44,18 +44,9 @@ const RAYSHADE_RECORDED: &[(&str, u32)] = &[
     ("planet", 58),
 ];
 
-fn time(
-    name: &str,
-    text: &[u8],
-    path: Option<&Path>,
-    size: u32,
-    preview: bool,
-    rayshade4: bool,
-) -> Duration {
-    (0..RUNS)
-        .map(|_| render_once(name, text, path, size, preview, rayshade4))
-        .min()
-        .expect("runs")
+/// The fastest of [`RUNS`] runs.
+fn fastest(mut run: impl FnMut() -> Duration) -> Duration {
+    (0..RUNS).map(|_| run()).min().expect("runs")
 }
 
 fn render_once(
@@ -191,13 +182,16 @@ fn main() {
                 (ours, Some(theirs.as_secs_f64() * 1000.0))
             }
             (None, Some((_, recorded))) => (
-                time(name, &text, Some(&path), 256, false, true),
+                fastest(|| render_once(name, &text, Some(&path), 256, false, true)),
                 Some(f64::from(*recorded)),
             ),
-            (_, None) => (time(name, &text, Some(&path), 256, false, true), None),
+            (_, None) => (
+                fastest(|| render_once(name, &text, Some(&path), 256, false, true)),
+                None,
+            ),
         };
-        let preview = time(name, &text, Some(&path), 256, true, true);
-        let small = time(name, &text, Some(&path), 128, true, true);
+        let preview = fastest(|| render_once(name, &text, Some(&path), 256, true, true));
+        let small = fastest(|| render_once(name, &text, Some(&path), 128, true, true));
         let (theirs, speedup) = match theirs {
             Some(t) => (
                 format!("{t:.0}"),
@@ -219,8 +213,8 @@ fn main() {
         ("10,000 spheres", raykit_scenegen::spheres(10_000)),
         ("100,352 triangles (a mesh)", mesh(224)),
     ] {
-        let full = time(label, text.as_bytes(), None, 256, false, false);
-        let preview = time(label, text.as_bytes(), None, 256, true, false);
+        let full = fastest(|| render_once(label, text.as_bytes(), None, 256, false, false));
+        let preview = fastest(|| render_once(label, text.as_bytes(), None, 256, true, false));
         println!("| {label} | {} | {} |", ms(full), ms(preview));
     }
     println!();
