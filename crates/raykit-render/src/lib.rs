@@ -600,10 +600,15 @@ impl Job<'_> {
                 Ok(samples)
             })
             .collect::<Result<_, _>>()?;
-        let value = |row: u32, column: u32| {
-            let sample = &first[row as usize][column as usize];
-            sample.color / sample.weight
-        };
+        // Each pixel's first value, and whether it contrasts with its
+        // neighbours, are worked out once: deciding whether a pixel is
+        // refined asks both of five pixels.
+        let values: Vec<DVec3> = first
+            .iter()
+            .flatten()
+            .map(|sample| sample.color / sample.weight)
+            .collect();
+        let value = |row: u32, column: u32| values[(row * width + column) as usize];
         let contrasting = |row: u32, column: u32| {
             let centre = value(row, column);
             let (mut low, mut high) = (centre, centre);
@@ -623,6 +628,15 @@ impl Job<'_> {
         };
         let full = samples > 1;
         let everywhere = camera.has_lens();
+        let contrasts: Vec<bool> = if full && !everywhere {
+            (0..height)
+                .into_par_iter()
+                .flat_map_iter(|row| (0..width).map(move |column| contrasting(row, column)))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let contrasts_at = |row: u32, column: u32| contrasts[(row * width + column) as usize];
         let mut pixels = vec![[0.0f32; 3]; width as usize * height as usize];
         pixels
             .par_chunks_mut(width as usize)
@@ -636,16 +650,16 @@ impl Job<'_> {
                 for (column, pixel) in (0..width).zip(out.iter_mut()) {
                     let refine = full
                         && (everywhere
-                            || contrasting(row, column)
-                            || (row > 0 && contrasting(row - 1, column))
-                            || (row + 1 < height && contrasting(row + 1, column))
-                            || (column > 0 && contrasting(row, column - 1))
-                            || (column + 1 < width && contrasting(row, column + 1)));
-                    let sample = &first[row as usize][column as usize];
+                            || contrasts_at(row, column)
+                            || (row > 0 && contrasts_at(row - 1, column))
+                            || (row + 1 < height && contrasts_at(row + 1, column))
+                            || (column > 0 && contrasts_at(row, column - 1))
+                            || (column + 1 < width && contrasts_at(row, column + 1)));
                     let color = if refine {
+                        let sample = &first[row as usize][column as usize];
                         sampler.complete(self.region.x[0] + column, y, sample)
                     } else {
-                        sample.color / sample.weight
+                        value(row, column)
                     };
                     *pixel = [color.x as f32, color.y as f32, color.z as f32].map(|c| {
                         if c.is_finite() {
