@@ -4,6 +4,8 @@
 
 use logos::Logos;
 
+mod scan;
+
 /// Every kind of token in a scene file. Keywords are reserved: a name can
 /// never be spelled like one.
 #[derive(Logos, Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
@@ -396,7 +398,7 @@ impl TokenKind {
     }
 
     /// The spelling of a keyword; `None` for every other kind.
-    pub fn keyword_text(self) -> Option<&'static str> {
+    pub const fn keyword_text(self) -> Option<&'static str> {
         Some(match self {
             TokenKind::KwEyep => "eyep",
             TokenKind::KwLookp => "lookp",
@@ -567,13 +569,7 @@ impl Token {
 /// token; bytes that start no token come out as [`TokenKind::Error`].
 /// `base` is added to every offset (for re-lexing a part of a file).
 pub fn lex(text: &str, base: u32) -> impl Iterator<Item = Token> + '_ {
-    TokenKind::lexer(text)
-        .spanned()
-        .map(move |(kind, range)| Token {
-            kind: kind.unwrap_or(TokenKind::Error),
-            start: base + range.start as u32,
-            len: (range.end - range.start) as u32,
-        })
+    scan::Lexer::new(text, base)
 }
 
 /// All tokens of `text`, trivia included: the lossless view for the

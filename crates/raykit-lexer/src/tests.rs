@@ -128,3 +128,86 @@ proptest! {
         prop_assert_eq!(at, text.len());
     }
 }
+
+/// The tokens of `text` as the logos automaton alone reads them: what the
+/// hand-written paths of `lex` must reproduce.
+fn by_automaton(text: &str) -> Vec<Token> {
+    TokenKind::lexer(text)
+        .spanned()
+        .map(|(kind, range)| Token {
+            kind: kind.unwrap_or(TokenKind::Error),
+            start: range.start as u32,
+            len: (range.end - range.start) as u32,
+        })
+        .collect()
+}
+
+#[test]
+fn keywords_and_names_near_them_agree_with_the_automaton() {
+    for keyword in KEYWORDS {
+        let text = keyword.keyword_text().unwrap();
+        let upper = text.to_uppercase();
+        for variant in [
+            text.to_owned(),
+            format!("{text}x"),
+            format!("{text}-1"),
+            format!("{text}.2/a"),
+            format!("{text}/"),
+            text[..text.len() - 1].to_owned(),
+            text[1..].to_owned(),
+            upper,
+        ] {
+            assert_eq!(tokenize(&variant), by_automaton(&variant), "{variant:?}");
+        }
+    }
+}
+
+#[test]
+fn every_scene_lexes_as_the_automaton_does() {
+    let scenes = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(scenes).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ray") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert_eq!(tokenize(&text), by_automaton(&text), "{}", path.display());
+            seen += 1;
+        }
+    }
+    assert!(seen > 0);
+}
+
+#[test]
+fn offsets_start_at_the_base() {
+    let tokens: Vec<_> = lex("a 1", 10).collect();
+    assert_eq!(
+        tokens[0],
+        Token {
+            kind: TokenKind::Name,
+            start: 10,
+            len: 1
+        }
+    );
+    assert_eq!(
+        tokens[2],
+        Token {
+            kind: TokenKind::Number,
+            start: 12,
+            len: 1
+        }
+    );
+}
+
+proptest! {
+    #[test]
+    fn lexing_agrees_with_the_automaton_on_scene_like_text(
+        text in "[ \t\x0b\x0c\r\n0-9a-zA-Z._/*#\\\\+eE(),%^@é-]{0,40}"
+    ) {
+        prop_assert_eq!(tokenize(&text), by_automaton(&text));
+    }
+
+    #[test]
+    fn lexing_agrees_with_the_automaton_on_any_text(text in any::<String>()) {
+        prop_assert_eq!(tokenize(&text), by_automaton(&text));
+    }
+}
