@@ -14,6 +14,10 @@ const EXACT_POWERS_OF_TEN: [f64; 23] = [
 /// The largest integer below which every integer is exact in an f64.
 const MAX_EXACT_MANTISSA: u64 = 1 << 53;
 
+/// Any 19 digits fit a u64 (10^19 - 1 < 2^64), so a text no longer than
+/// this needs no overflow checks while its digits are gathered.
+const MAX_SHORT_LENGTH: usize = 19;
+
 /// The lexer only makes number tokens of digits, one '.', and an exponent,
 /// all of which f64 parsing accepts; `1e400` becomes infinity.
 pub(crate) fn value(text: &str) -> f64 {
@@ -22,27 +26,23 @@ pub(crate) fn value(text: &str) -> f64 {
 
 fn short_decimal(text: &str) -> Option<f64> {
     let bytes = text.as_bytes();
-    if bytes.is_empty() {
+    if bytes.is_empty() || bytes.len() > MAX_SHORT_LENGTH {
         return None;
     }
     let mut mantissa: u64 = 0;
-    let mut fraction_digits: Option<usize> = None;
-    for &byte in bytes {
-        match byte {
-            b'0'..=b'9' => {
-                // Too many digits for a u64 is too many for the fast path.
-                mantissa = mantissa
-                    .checked_mul(10)?
-                    .checked_add(u64::from(byte - b'0'))?;
-                if let Some(count) = &mut fraction_digits {
-                    *count += 1;
-                }
-            }
-            b'.' if fraction_digits.is_none() => fraction_digits = Some(0),
-            _ => return None,
+    let mut point: Option<usize> = None;
+    for (at, &byte) in bytes.iter().enumerate() {
+        let digit = byte.wrapping_sub(b'0');
+        if digit < 10 {
+            mantissa = mantissa * 10 + u64::from(digit);
+        } else if byte == b'.' && point.is_none() {
+            point = Some(at);
+        } else {
+            return None;
         }
     }
-    let scale = EXACT_POWERS_OF_TEN.get(fraction_digits.unwrap_or(0))?;
+    let fraction_digits = point.map_or(0, |at| bytes.len() - 1 - at);
+    let scale = EXACT_POWERS_OF_TEN[fraction_digits];
     (mantissa <= MAX_EXACT_MANTISSA).then(|| mantissa as f64 / scale)
 }
 
@@ -64,6 +64,8 @@ mod tests {
             ("12345678901234567890123", 1.2345678901234568e22),
             ("18446744073709551617", 1.8446744073709552e19),
             ("99999999999999999999.5", 1e20),
+            ("0000000000000000000.5", 0.5),
+            ("9007199254740993", 9007199254740992.0),
         ] {
             assert_eq!(value(text), expected, "{text}");
         }
