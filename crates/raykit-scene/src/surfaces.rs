@@ -133,8 +133,18 @@ impl Builder {
             SurfaceBase::Inline => None,
         };
         if surface.components.is_empty() {
-            return base;
+            base
+        } else {
+            Some(self.changed_surface(base, surface))
         }
+    }
+
+    /// A new surface: `base` (the unset values if `None`) changed by the
+    /// components of `surface`. Kept out of line: nearly every object of a
+    /// large scene shares a named surface, and should not pay for setting
+    /// up the frame this needs.
+    #[inline(never)]
+    fn changed_surface(&mut self, base: Option<SurfaceId>, surface: &ast::Surface) -> SurfaceId {
         let (mut attributes, mut written_at, origin) = match base {
             Some(id) => {
                 let copied = &self.scene.surfaces[id.0 as usize];
@@ -153,13 +163,13 @@ impl Builder {
         for component in &surface.components {
             self.apply_component(component, &mut attributes, &mut written_at);
         }
-        Some(self.add_surface(Surface {
+        self.add_surface(Surface {
             name: None,
             origin,
             attributes,
             written_at,
             span: surface.span,
-        }))
+        })
     }
 
     fn apply_component(
