@@ -204,12 +204,21 @@ struct Table {
 }
 
 impl Table {
+    // Inlined into `Scope::lookup`, with the rare long names out of line:
+    // the call and the frame the string comparison needs cost a good part
+    // of what finding a short name does.
+    #[inline(always)]
     fn get(&self, name: &str) -> Option<DefinitionId> {
         if name.len() <= MAX_SHORT_NAME {
             self.short.get(&ShortName::new(name)).copied()
         } else {
-            self.long.get(name).copied()
+            self.get_long(name)
         }
+    }
+
+    #[inline(never)]
+    fn get_long(&self, name: &str) -> Option<DefinitionId> {
+        self.long.get(name).copied()
     }
 
     /// Returns the definition this one replaces, if any.
