@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::Parse;
-use raykit_preprocessor::{FileLoader, Preprocessed};
-use raykit_scene::{BuildOptions, SceneBuild};
+use raykit_parser::{ast, Parse};
+use raykit_preprocessor::{FileLoader, Preprocessed, TokenSource};
+use raykit_scene::{BuildOptions, SceneBuild, SceneBuilder};
 use raykit_span::{FileId, SourceDb, SourceFile};
 
 pub use raykit_preprocessor::{DiskLoader, Limits, Options as PreprocessOptions};
@@ -16,10 +16,11 @@ pub use raykit_preprocessor::{DiskLoader, Limits, Options as PreprocessOptions};
 pub struct AnalysisOptions {
     pub preprocess: PreprocessOptions,
     pub build: BuildOptions,
-    /// Keep the preprocessed tokens once the file is parsed. The language
-    /// server needs them; a one-shot check frees them before the scene is
-    /// built, which lowers its peak memory.
-    pub keep_tokens: bool,
+    /// Keep the preprocessed tokens and the syntax tree. The language
+    /// server needs them; a one-shot check reads the file batch by batch
+    /// and builds the scene piece by piece instead, holding neither whole,
+    /// which keeps its memory near the scene's own.
+    pub keep_syntax: bool,
 }
 
 impl Default for AnalysisOptions {
@@ -27,7 +28,7 @@ impl Default for AnalysisOptions {
         AnalysisOptions {
             preprocess: PreprocessOptions::default(),
             build: BuildOptions::default(),
-            keep_tokens: true,
+            keep_syntax: true,
         }
     }
 }
@@ -37,7 +38,9 @@ impl Default for AnalysisOptions {
 pub struct Analysis {
     pub db: SourceDb,
     pub root: FileId,
+    /// Without [`AnalysisOptions::keep_syntax`], no tokens.
     pub preprocessed: Preprocessed,
+    /// Without [`AnalysisOptions::keep_syntax`], the syntax errors only.
     pub parse: Parse,
     pub scene: SceneBuild,
 }
@@ -87,26 +90,38 @@ pub fn analyze_unless(
     cancelled: &dyn Fn() -> bool,
 ) -> Option<Analysis> {
     let mut db = SourceDb::new();
+    let text_bytes = bytes.len();
     let root = db.add(SourceFile::from_bytes(name, path, bytes));
-    let mut preprocessed =
-        raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
+    let (mut preprocessed, parse, scene) = if options.keep_syntax {
+        let preprocessed =
+            raykit_preprocessor::preprocess(&mut db, root, &options.preprocess, loader);
+        if cancelled() {
+            return None;
+        }
+        let parse = raykit_parser::parse(&preprocessed, &db, root);
+        if cancelled() {
+            return None;
+        }
+        let scene = raykit_scene::build(&parse.file, &options.build);
+        (preprocessed, parse, scene)
+    } else {
+        let mut source = TokenSource::new(&mut db, root, &options.preprocess, loader);
+        let mut builder = SceneBuilder::new(&options.build);
+        builder.make_room_for(text_bytes);
+        let diagnostics =
+            raykit_parser::parse_pieces(&mut source, root, &mut |piece| builder.push(&piece));
+        let parse = Parse {
+            file: ast::File::default(),
+            diagnostics,
+        };
+        (source.finish(), parse, builder.finish())
+    };
     for diagnostic in &mut preprocessed.diagnostics {
         if let Some(key) = limit_key(diagnostic.code) {
             let note = format!("the limit is `limits.{key}` in raykit.toml");
             diagnostic.notes.push(note);
         }
     }
-    if cancelled() {
-        return None;
-    }
-    let parse = raykit_parser::parse(&preprocessed, &db, root);
-    if !options.keep_tokens {
-        preprocessed.tokens = Vec::new();
-    }
-    if cancelled() {
-        return None;
-    }
-    let scene = raykit_scene::build(&parse.file, &options.build);
     Some(Analysis {
         db,
         root,

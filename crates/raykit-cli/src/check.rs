@@ -57,7 +57,7 @@ pub fn options(preprocess: &PreprocessArgs, frame: u32) -> AnalysisOptions {
         .collect();
     options.preprocess.include_dirs = preprocess.include_dirs.clone();
     options.build.frame = frame;
-    options.keep_tokens = false;
+    options.keep_syntax = false;
     options
 }
 

@@ -25,7 +25,7 @@ fn median_time(mut work: impl FnMut()) -> Duration {
 
 fn main() {
     let options = AnalysisOptions {
-        keep_tokens: false,
+        keep_syntax: false,
         ..Default::default()
     };
     let settings = LintSettings::default();

@@ -2,7 +2,6 @@
 //! orientation, fields of view, depth of field and stereo.
 
 use raykit_diagnostics::{Diagnostic, Edit, Fix, Severity};
-use raykit_parser::ast::ItemKind;
 use raykit_span::Span;
 
 use crate::{number, vector, Context};
@@ -158,7 +157,7 @@ fn non_square_pixels(cx: &mut Context<'_>) {
     if let Some(screen) = cx.scene.render.screen.set_at {
         diagnostic = diagnostic.with_related(screen, "the screen is set here");
     }
-    if let Some(vertical) = written_vfov(cx, span) {
+    if let Some(vertical) = camera.vfov_written {
         diagnostic = diagnostic.with_fix(Fix {
             title: format!("use vfov {square:.2}"),
             edits: vec![Edit {
@@ -171,20 +170,6 @@ fn non_square_pixels(cx: &mut Context<'_>) {
         });
     }
     cx.report(diagnostic);
-}
-
-/// The span of the vfov expression in the `fov` item at `item`.
-fn written_vfov(cx: &Context<'_>, item: Span) -> Option<Span> {
-    cx.analysis
-        .parse
-        .file
-        .items
-        .iter()
-        .find(|candidate| candidate.span == item)
-        .and_then(|candidate| match &candidate.kind {
-            ItemKind::Fov { vertical, .. } => vertical.as_ref().map(|v| v.span),
-            _ => None,
-        })
 }
 
 fn depth_of_field(cx: &mut Context<'_>) {
@@ -278,14 +263,7 @@ fn default_eye(cx: &mut Context<'_>) {
         return;
     }
     let root = cx.root();
-    let Some(first) = cx
-        .analysis
-        .parse
-        .file
-        .items
-        .iter()
-        .find(|item| item.span.file == root)
-    else {
+    let Some(&first) = cx.scene.first_items.iter().find(|at| at.file == root) else {
         return;
     };
     let eye = cx.scene.defaults().eye;
@@ -294,14 +272,14 @@ fn default_eye(cx: &mut Context<'_>) {
         Diagnostic::new(
             Severity::Hint,
             "default-eye",
-            first.keyword,
+            first,
             format!("the scene leaves `eyep` at its default, ({})", vector(eye)),
         )
         .with_note("the Guide gives (0, -8, 0), the rayshade 4.0 program uses (0, -10, 0); raykit follows the Guide")
         .with_fix(Fix {
             title: format!("write `{written}`"),
             edits: vec![Edit {
-                span: Span::new(root, first.span.start, first.span.start),
+                span: Span::new(root, first.start, first.start),
                 replacement: format!("{written}\n"),
             }],
             // The eye raykit uses already; written out, rayshade agrees.

@@ -75,60 +75,46 @@ fn zero_vector(cx: &mut Context<'_>, span: Span, what: &str, vector: DVec3) {
 fn primitive(cx: &mut Context<'_>, primitive: &Primitive, span: Span) {
     match primitive {
         Primitive::Sphere { radius: r, .. } => radius(cx, span, "the sphere's radius", *r),
-        Primitive::Disc {
-            radius: r, normal, ..
-        } => {
-            radius(cx, span, "the disc's radius", *r);
-            zero_vector(cx, span, "the disc's normal", *normal);
+        Primitive::Disc(disc) => {
+            radius(cx, span, "the disc's radius", disc.radius);
+            zero_vector(cx, span, "the disc's normal", disc.normal);
         }
-        Primitive::Plane { normal, .. } => zero_vector(cx, span, "the plane's normal", *normal),
-        Primitive::Cylinder {
-            radius: r,
-            base,
-            apex,
-        } => {
-            radius(cx, span, "the cylinder's radius", *r);
+        Primitive::Plane(plane) => zero_vector(cx, span, "the plane's normal", plane.normal),
+        Primitive::Cylinder(cylinder) => {
+            radius(cx, span, "the cylinder's radius", cylinder.radius);
             zero_vector(
                 cx,
                 span,
                 "the cylinder's axis (base to apex)",
-                *apex - *base,
+                cylinder.apex - cylinder.base,
             );
         }
-        Primitive::Cone {
-            base_radius,
-            base,
-            apex_radius,
-            apex,
-        } => {
-            cone(cx, span, *base_radius, *apex_radius);
-            zero_vector(cx, span, "the cone's axis (base to apex)", *apex - *base);
+        Primitive::Cone(c) => {
+            cone(cx, span, c.base_radius, c.apex_radius);
+            zero_vector(cx, span, "the cone's axis (base to apex)", c.apex - c.base);
         }
-        Primitive::Torus {
-            swept_radius,
-            tube_radius,
-            up,
-            ..
-        } => {
-            radius(cx, span, "the torus's swept radius", *swept_radius);
-            radius(cx, span, "the torus's tube radius", *tube_radius);
-            zero_vector(cx, span, "the torus's up vector", *up);
-            if *tube_radius > 0.0 && tube_radius >= swept_radius {
+        Primitive::Torus(torus) => {
+            let (swept, tube) = (torus.swept_radius, torus.tube_radius);
+            radius(cx, span, "the torus's swept radius", swept);
+            radius(cx, span, "the torus's tube radius", tube);
+            zero_vector(cx, span, "the torus's up vector", torus.up);
+            if tube > 0.0 && tube >= swept {
                 cx.report(Diagnostic::warning(
                     "torus-tube-too-thick",
                     span,
                     format!(
                         "the tube radius {} is not below the swept radius {}: the torus intersects itself",
-                        number(*tube_radius),
-                        number(*swept_radius)
+                        number(tube),
+                        number(swept)
                     ),
                 ));
             }
         }
-        Primitive::Box { low, high } => {
+        Primitive::Box(corners) => {
+            let (low, high) = (corners.low.to_array(), corners.high.to_array());
             let flat: Vec<&str> = ["x", "y", "z"]
                 .into_iter()
-                .zip(low.to_array().into_iter().zip(high.to_array()))
+                .zip(low.into_iter().zip(high))
                 .filter(|(_, (low, high))| low == high)
                 .map(|(axis, _)| axis)
                 .collect();
@@ -251,15 +237,15 @@ fn extent_squared(vertices: &[DVec3]) -> f64 {
 fn is_open(primitive: &Primitive) -> bool {
     matches!(
         primitive,
-        Primitive::Plane { .. }
-            | Primitive::Disc { .. }
+        Primitive::Plane(_)
+            | Primitive::Disc(_)
             | Primitive::Triangle { .. }
             | Primitive::PhongTriangle(_)
             | Primitive::TriangleUv(_)
             | Primitive::Polygon { .. }
             | Primitive::Heightfield { .. }
-            | Primitive::Cylinder { .. }
-            | Primitive::Cone { .. }
+            | Primitive::Cylinder(_)
+            | Primitive::Cone(_)
     )
 }
 

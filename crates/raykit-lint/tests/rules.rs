@@ -5,15 +5,26 @@ use raykit_analysis::{analyze, AnalysisOptions, DiskLoader};
 use raykit_diagnostics::{Diagnostic, Severity};
 use raykit_lint::{lint, LintSettings, RULES};
 
+/// The analysis of `text` and its findings; the findings of a check that
+/// keeps no syntax tree must be the same.
 fn findings(text: &str) -> (raykit_analysis::Analysis, Vec<Diagnostic>) {
-    let analysis = analyze(
-        "t.ray",
-        None,
-        text.as_bytes().to_vec(),
-        &AnalysisOptions::default(),
-        &DiskLoader,
-    );
+    let analyze_keeping_syntax = |keep_syntax| {
+        let options = AnalysisOptions {
+            keep_syntax,
+            ..AnalysisOptions::default()
+        };
+        analyze(
+            "t.ray",
+            None,
+            text.as_bytes().to_vec(),
+            &options,
+            &DiskLoader,
+        )
+    };
+    let analysis = analyze_keeping_syntax(true);
     let findings = lint(&analysis, &LintSettings::default());
+    let streamed = lint(&analyze_keeping_syntax(false), &LintSettings::default());
+    assert_eq!(streamed, findings, "read piece by piece: {text:?}");
     (analysis, findings)
 }
 

@@ -1,12 +1,25 @@
 //! What the grammar needs to know about the token stream beyond kinds:
 //! each token's text and where the user sees it.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 use chumsky::span::SimpleSpan;
 use raykit_lexer::TokenKind;
-use raykit_preprocessor::{PpToken, Preprocessed};
+use raykit_preprocessor::{ExpansionId, PpToken, Preprocessed};
 use raykit_span::{SourceDb, Span};
+
+use crate::pieces::Piece;
+
+/// An aggregate whose `end` has not been read yet.
+pub(crate) struct OpenAggregate {
+    pub keyword: &'static str,
+    /// Where its keyword is seen.
+    pub site: Span,
+    /// Where its item starts: at `name` for a named aggregate.
+    pub start: Span,
+    /// The expansion its keyword came from, for the notes of an error.
+    pub expansion: ExpansionId,
+}
 
 pub(crate) struct TokenContext<'a> {
     pub tokens: &'a [PpToken],
@@ -16,8 +29,14 @@ pub(crate) struct TokenContext<'a> {
     pub end_of_input: Span,
     /// How many expressions the parser is inside of right now.
     pub expression_depth: Cell<u32>,
-    /// How many aggregates the parser is inside of right now.
-    pub aggregate_depth: Cell<u32>,
+    /// The aggregates the parser is inside of right now, innermost last.
+    /// They outlive the tokens at hand: an aggregate may span many batches.
+    pub open: &'a RefCell<Vec<OpenAggregate>>,
+    /// No piece starts at or after this token index in this batch.
+    pub stop: Cell<usize>,
+    /// Takes each piece as soon as it is read, so that a batch's pieces
+    /// are never held all at once.
+    pub hand_over: RefCell<&'a mut dyn FnMut(Piece)>,
 }
 
 impl<'a> TokenContext<'a> {

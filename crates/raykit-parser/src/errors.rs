@@ -3,9 +3,9 @@
 use chumsky::error::{Rich, RichPattern, RichReason};
 use raykit_diagnostics::Diagnostic;
 use raykit_lexer::TokenKind;
-use raykit_preprocessor::ExpansionId;
+use raykit_preprocessor::{ExpansionId, Preprocessed};
 
-use crate::context::TokenContext;
+use crate::context::{OpenAggregate, TokenContext};
 
 /// "the name `foo`", "`sphere`", "the end of the file".
 pub(crate) fn describe_token(c: &TokenContext<'_>, index: usize) -> String {
@@ -57,18 +57,28 @@ pub(crate) fn to_diagnostic(c: &TokenContext<'_>, error: &Rich<'_, TokenKind>) -
     };
     let mut diagnostic = Diagnostic::error("syntax", c.span(at), message);
     if let Some(token) = c.tokens.get(at.start) {
-        diagnostic = with_macro_notes(c, diagnostic, token.expansion);
+        diagnostic = with_macro_notes(c.pre, diagnostic, token.expansion);
     }
     diagnostic
 }
 
+/// An aggregate the file ended inside of.
+pub(crate) fn no_end(pre: &Preprocessed, opened: &OpenAggregate) -> Diagnostic {
+    let message = format!("this `{}` has no `end`", opened.keyword);
+    with_macro_notes(
+        pre,
+        Diagnostic::error("syntax", opened.site, message),
+        opened.expansion,
+    )
+}
+
 /// Says which macro produced the tokens at fault, outermost use last.
 fn with_macro_notes(
-    c: &TokenContext<'_>,
+    pre: &Preprocessed,
     mut diagnostic: Diagnostic,
     expansion: ExpansionId,
 ) -> Diagnostic {
-    for step in c.pre.expansion_chain(expansion) {
+    for step in pre.expansion_chain(expansion) {
         diagnostic = diagnostic.with_related(
             step.definition,
             format!(

@@ -109,32 +109,6 @@ fn keyword<'s>(text: &'static str) -> impl Parser<'s, Tokens<'s>, T, Extra<'s>> 
     one_of(spellings)
 }
 
-/// Aggregates nested deeper than this are skipped unread. The scene model
-/// leaves out (and reports) objects nested [`MAX_PARSED_NESTING`] - 1 deep
-/// at the latest, so nothing it would keep is lost; the parser recurses
-/// once per level, so it must not go on for ever.
-pub const MAX_PARSED_NESTING: u32 = 10_001;
-
-/// Skips an aggregate's items up to its own `end`, counting the
-/// aggregates opened inside it; gives them as empty.
-fn skip_aggregate_body<'s>(
-    c: &'s TokenContext<'s>,
-    inp: &mut Input<'s, '_>,
-) -> (Vec<Item>, Option<Span>) {
-    let mut open = 0_usize;
-    while let Some(kind) = inp.peek() {
-        let at = here(inp);
-        inp.skip();
-        match kind {
-            T::KwList | T::KwGrid | T::KwUnion | T::KwIntersect | T::KwDifference => open += 1,
-            T::KwEnd if open == 0 => return (Vec::new(), Some(c.site(at))),
-            T::KwEnd => open -= 1,
-            _ => {}
-        }
-    }
-    (Vec::new(), None)
-}
-
 /// The numbers of a flat triangle; longer runs (Phong triangles, polygons)
 /// are rarer.
 const TYPICAL_LONGEST_RUN: usize = 9;
@@ -749,8 +723,7 @@ impl<'s> Grammar<'s> {
         .boxed()
     }
 
-    pub(crate) fn objects(&self, item: P<'s, Item>) -> Vec<(T, P<'s, ObjectKind>)> {
-        let c = self.c;
+    pub(crate) fn objects(&self) -> Vec<(T, P<'s, ObjectKind>)> {
         let sphere = self.primitive(exactly("sphere", "a radius and a centre", 4), |a| {
             Primitive::Sphere(Box::new(SphereData {
                 radius: a.expr(),
@@ -901,44 +874,6 @@ impl<'s> Grammar<'s> {
                 name: Box::new(name),
             })
             .boxed();
-        let items_and_end = item.repeated().collect::<Vec<_>>().then(
-            just(T::KwEnd)
-                .map_with(move |_, e| c.span(e.span()))
-                .or_not(),
-        );
-        let body = custom(move |inp: &mut Input<'s, '_>| {
-            let depth = c.aggregate_depth.get();
-            if depth >= MAX_PARSED_NESTING {
-                return Ok(skip_aggregate_body(c, inp));
-            }
-            c.aggregate_depth.set(depth + 1);
-            let body = inp.parse(&items_and_end);
-            c.aggregate_depth.set(depth);
-            body
-        });
-        let aggregate = |keyword: T, kind: AggregateKind| {
-            just(keyword)
-                .ignore_then(body.clone())
-                .map(move |(items, end)| {
-                    ObjectKind::Aggregate(Aggregate {
-                        kind: kind.clone(),
-                        items,
-                        end,
-                    })
-                })
-                .boxed()
-        };
-        let grid = self
-            .run(exactly("grid", "the number of voxels along x, y and z", 3))
-            .then(body.clone())
-            .map(|(a, (items, end))| {
-                let kind = match a {
-                    Some(mut a) => AggregateKind::Grid(Box::new([a.expr(), a.expr(), a.expr()])),
-                    None => AggregateKind::List,
-                };
-                ObjectKind::Aggregate(Aggregate { kind, items, end })
-            })
-            .boxed();
         vec![
             (T::KwSphere, sphere),
             (T::KwBox, cube),
@@ -954,18 +889,40 @@ impl<'s> Grammar<'s> {
             (T::KwBlob, blob),
             (T::KwHeightfield, heightfield),
             (T::KwObject, reference),
-            (T::KwList, aggregate(T::KwList, AggregateKind::List)),
+        ]
+    }
+
+    /// The heads of aggregates: their items follow as items of their own,
+    /// up to `end`.
+    pub(crate) fn openers(&self) -> Vec<(T, P<'s, AggregateKind>)> {
+        let plain = |keyword: T, kind: AggregateKind| just(keyword).to(kind).boxed();
+        let grid = self
+            .run(exactly("grid", "the number of voxels along x, y and z", 3))
+            .map(|a| match a {
+                Some(mut a) => AggregateKind::Grid(Box::new([a.expr(), a.expr(), a.expr()])),
+                None => AggregateKind::List,
+            })
+            .boxed();
+        vec![
+            (T::KwList, plain(T::KwList, AggregateKind::List)),
             (T::KwGrid, grid),
-            (T::KwUnion, aggregate(T::KwUnion, AggregateKind::Union)),
+            (T::KwUnion, plain(T::KwUnion, AggregateKind::Union)),
             (
                 T::KwIntersect,
-                aggregate(T::KwIntersect, AggregateKind::Intersect),
+                plain(T::KwIntersect, AggregateKind::Intersect),
             ),
             (
                 T::KwDifference,
-                aggregate(T::KwDifference, AggregateKind::Difference),
+                plain(T::KwDifference, AggregateKind::Difference),
             ),
         ]
+    }
+
+    /// `name NAME`, before the object it names.
+    pub(crate) fn naming(&self) -> P<'s, Name> {
+        just(T::KwName)
+            .ignore_then(self.new_name("an object"))
+            .boxed()
     }
 
     fn light(&self) -> P<'s, ItemKind> {
@@ -1332,9 +1289,9 @@ impl<'s> Grammar<'s> {
 }
 
 impl<'s> Grammar<'s> {
-    /// `surface`, `applysurf` and `name`: allowed at the top level and in
-    /// aggregates.
-    pub fn definitions(&self, instance: P<'s, Instance>) -> Vec<(T, P<'s, ItemKind>)> {
+    /// `surface` and `applysurf`: allowed at the top level and in
+    /// aggregates, as `name` is.
+    pub fn definitions(&self) -> Vec<(T, P<'s, ItemKind>)> {
         vec![
             (
                 T::KwSurface,
@@ -1351,14 +1308,6 @@ impl<'s> Grammar<'s> {
                 just(T::KwApplysurf)
                     .ignore_then(self.surface())
                     .map(|surface| ItemKind::ApplySurf(Box::new(surface)))
-                    .boxed(),
-            ),
-            (
-                T::KwName,
-                just(T::KwName)
-                    .ignore_then(self.new_name("an object"))
-                    .then(instance)
-                    .map(|(name, instance)| ItemKind::NameDef(Box::new(NameDef { name, instance })))
                     .boxed(),
             ),
         ]

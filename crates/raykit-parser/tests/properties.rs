@@ -1,5 +1,8 @@
 //! Arbitrary bytes and token soups never panic, never hang, and every
-//! reported span lies inside the input.
+//! reported span lies inside the input; read in batches of any size, soups
+//! give the tree and the errors of a whole parse.
+
+mod common;
 
 use proptest::prelude::*;
 use raykit_parser::parse;
@@ -96,5 +99,13 @@ proptest! {
     #[test]
     fn token_soup(words in proptest::collection::vec(proptest::sample::select(WORDS), 0..120)) {
         check_spans(words.join(" ").into_bytes())?;
+    }
+
+    #[test]
+    fn token_soups_read_the_same_in_batches(
+        words in proptest::collection::vec(proptest::sample::select(WORDS), 0..120),
+        batch in 1usize..40,
+    ) {
+        common::check_batches(None, words.join(" ").as_bytes(), &[batch])?;
     }
 }

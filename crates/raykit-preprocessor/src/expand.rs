@@ -146,7 +146,7 @@ impl Preprocessor<'_> {
     fn expand_object(&mut self, name: Tok, def: u32) {
         let limit = self.options.limits.max_expanded_tokens;
         let budget = match self.mode {
-            Mode::Text => limit.saturating_sub(self.out.tokens.len()),
+            Mode::Text => limit.saturating_sub(self.made()),
             Mode::Directive => limit,
         };
         // Catches "billion laughs" before any of it is built.

@@ -103,8 +103,9 @@ impl Preprocessor<'_> {
     /// The fast path for plain text: while no macro is being expanded,
     /// tokens that are no macro go straight to the output. Stops before the
     /// first token that needs more (a directive, a possible macro name, a
-    /// stray character, the token limit), leaving it as the next lexeme.
-    pub(crate) fn stream_plain_tokens(&mut self) {
+    /// stray character, the token limit) or once `wanted` tokens are
+    /// pending, leaving that token as the next lexeme.
+    pub(crate) fn stream_plain_tokens(&mut self, wanted: usize) {
         if self.batch_pos != self.batch.len() || self.stopped {
             return;
         }
@@ -122,9 +123,9 @@ impl Preprocessor<'_> {
             .options
             .limits
             .max_expanded_tokens
-            .saturating_sub(self.out.tokens.len());
+            .saturating_sub(self.released + self.out.tokens.len());
         let emitted_before = self.out.tokens.len();
-        let stop_at = emitted_before + room;
+        let stop_at = (emitted_before + room).min(wanted);
         let mut at_line_start = frame.at_line_start;
         let mut resume_at = frame.text.len() as u32;
         for token in lex(&frame.text[from..], from as u32) {
@@ -137,7 +138,7 @@ impl Preprocessor<'_> {
                 }
                 _ => {}
             }
-            let needs_more = self.out.tokens.len() == stop_at
+            let needs_more = self.out.tokens.len() >= stop_at
                 || match kind {
                     TokenKind::Directive | TokenKind::UnterminatedComment | TokenKind::Error => {
                         true

@@ -284,7 +284,75 @@ pub fn preprocess(
     options: &Options,
     loader: &dyn FileLoader,
 ) -> Preprocessed {
-    Preprocessor::new(db, options, loader).run(root)
+    let mut source = TokenSource::new(db, root, options, loader);
+    // Dense numeric scenes run four bytes a token; a reservation that
+    // falls short makes the vector grow by copying, and the copy costs
+    // more memory than capacity that is never written (untouched pages
+    // are not resident).
+    let room = source.preprocessor.db.get(root).text.len() / 2;
+    source.preprocessor.out.tokens.reserve(room);
+    while source.fill(usize::MAX) {}
+    source.finish()
+}
+
+/// The preprocessed tokens of a file, made as they are asked for, so that
+/// a reader that is done with the first tokens can let them go: a large
+/// scene need never be held whole as tokens.
+pub struct TokenSource<'a> {
+    preprocessor: Preprocessor<'a>,
+    /// Whether the root was accepted and tokens may still come.
+    running: bool,
+}
+
+impl<'a> TokenSource<'a> {
+    pub fn new(
+        db: &'a mut SourceDb,
+        root: FileId,
+        options: &'a Options,
+        loader: &'a dyn FileLoader,
+    ) -> Self {
+        let mut preprocessor = Preprocessor::new(db, options, loader);
+        let running = preprocessor.start(root);
+        TokenSource {
+            preprocessor,
+            running,
+        }
+    }
+
+    /// Preprocesses until at least `count` tokens wait in
+    /// [`TokenSource::pending`] or the input ends; false once every token
+    /// has been made.
+    pub fn fill(&mut self, count: usize) -> bool {
+        self.running = self.running && self.preprocessor.run_until(count);
+        self.running
+    }
+
+    /// The tokens made and not yet released, in order.
+    pub fn pending(&self) -> &[PpToken] {
+        &self.preprocessor.out.tokens
+    }
+
+    /// Lets the first `count` pending tokens go.
+    pub fn release(&mut self, count: usize) {
+        let preprocessor = &mut self.preprocessor;
+        preprocessor.out.tokens.drain(..count);
+        preprocessor.released += count;
+    }
+
+    /// Everything made so far but the released tokens: expansions (for
+    /// [`Preprocessed::site`]), includes, macros and diagnostics.
+    pub fn preprocessed(&self) -> &Preprocessed {
+        &self.preprocessor.out
+    }
+
+    pub fn db(&self) -> &SourceDb {
+        self.preprocessor.db
+    }
+
+    /// What was made; its tokens are the ones never released.
+    pub fn finish(self) -> Preprocessed {
+        self.preprocessor.out
+    }
 }
 
 /// A token inside the preprocessor: a [`PpToken`] plus cpp's "painted"
@@ -374,6 +442,8 @@ struct Preprocessor<'a> {
     invalid_character_reports: FxHashMap<FileId, usize>,
     /// Set by a runaway-expansion error: everything after it is dropped.
     stopped: bool,
+    /// Tokens made and then let go by the reader ([`TokenSource::release`]).
+    released: usize,
 }
 
 impl<'a> Preprocessor<'a> {
@@ -399,16 +469,16 @@ impl<'a> Preprocessor<'a> {
             depth_limit_reported: false,
             invalid_character_reports: FxHashMap::default(),
             stopped: false,
+            released: 0,
         }
     }
 
-    fn run(mut self, root: FileId) -> Preprocessed {
-        if !self.start(root) {
-            return self.out;
-        }
-        loop {
+    /// Preprocesses until at least `count` tokens are pending; false when
+    /// the input has ended.
+    fn run_until(&mut self, count: usize) -> bool {
+        while self.out.tokens.len() < count {
             if self.pushback.is_none() && self.drop_finished_contexts() {
-                self.stream_plain_tokens();
+                self.stream_plain_tokens(count);
             }
             match self.next_item() {
                 Item::Token(tok) => {
@@ -418,12 +488,17 @@ impl<'a> Preprocessor<'a> {
                 }
                 Item::End => {
                     if self.frames.is_empty() || self.stopped {
-                        break;
+                        return false;
                     }
                 }
             }
         }
-        self.out
+        true
+    }
+
+    /// Every token made in this run, released ones included.
+    fn made(&self) -> usize {
+        self.released + self.out.tokens.len()
     }
 
     /// Queues the root and the `-D` file; false if the root is refused.
@@ -443,11 +518,6 @@ impl<'a> Preprocessor<'a> {
         if let Some(path) = file.path.as_deref() {
             self.loaded.insert(files::normalize(path), root);
         }
-        // Dense numeric scenes run four bytes a token; a reservation that
-        // falls short makes the vector grow by copying, and the copy costs
-        // more memory than capacity that is never written (untouched pages
-        // are not resident).
-        self.out.tokens.reserve(file.text.len() / 2);
         self.push_frame(root, None);
         self.warn_invalid_utf8(root);
         if !self.options.defines.is_empty() {
@@ -468,7 +538,7 @@ impl<'a> Preprocessor<'a> {
     }
 
     fn emit(&mut self, tok: Tok) {
-        if self.out.tokens.len() >= self.options.limits.max_expanded_tokens {
+        if self.made() >= self.options.limits.max_expanded_tokens {
             let span = self.visible_span(tok.span, tok.expansion);
             self.report_token_limit(span);
             return;

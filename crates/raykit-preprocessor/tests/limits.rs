@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use common::{run, run_file, run_with, MemoryLoader};
 use proptest::prelude::*;
-use raykit_preprocessor::{preprocess, Limits, Options};
+use raykit_preprocessor::{preprocess, Limits, Options, Preprocessed, TokenSource};
 use raykit_span::{SourceDb, SourceFile};
 
 fn billion_laughs(levels: usize) -> String {
@@ -283,5 +283,61 @@ proptest! {
     fn line_based_soups_never_panic(lines in prop::collection::vec(prop::collection::vec(soup_piece(), 0..8), 0..30)) {
         let text: String = lines.iter().map(|line| line.join(" ")).collect::<Vec<_>>().join("\n");
         check(&text, &small_limits());
+    }
+}
+
+/// Reads `text` through a [`TokenSource`] a few tokens at a time, letting
+/// each batch go as soon as it is read.
+fn read_in_batches(text: &str, options: &Options, batch: usize) -> (Vec<String>, Preprocessed) {
+    let mut db = SourceDb::new();
+    let root = db.add(SourceFile::from_text("scene.ray", None, text));
+    let loader = MemoryLoader::default();
+    let mut source = TokenSource::new(&mut db, root, options, &loader);
+    let mut read = Vec::new();
+    loop {
+        let more = source.fill(batch);
+        let pending = source.pending().len();
+        read.extend(
+            source
+                .pending()
+                .iter()
+                .map(|t| source.db().text(t.span).to_owned()),
+        );
+        source.release(pending);
+        if !more {
+            return (read, source.finish());
+        }
+    }
+}
+
+#[test]
+fn released_tokens_still_count_towards_the_token_limit() {
+    let text = "#define THREE sphere 1 0\n".to_owned() + &"THREE 0 0 0\n".repeat(40);
+    let options = Options {
+        limits: Limits {
+            max_expanded_tokens: 100,
+            ..Limits::default()
+        },
+        ..Options::default()
+    };
+    let whole = run_with(&text, &options, &MemoryLoader::default());
+    for batch in [1, 3, 7, 64] {
+        let (read, pre) = read_in_batches(&text, &options, batch);
+        assert_eq!(read.join(" "), whole.text(), "batches of {batch}");
+        assert_eq!(read.len(), 100);
+        assert!(pre.tokens.is_empty());
+        assert_eq!(pre.diagnostics, whole.pre.diagnostics, "batches of {batch}");
+    }
+}
+
+#[test]
+fn a_reader_in_batches_sees_what_a_whole_run_makes() {
+    let text = "#define F(a, b) (a + b)\n#define G F(1, x)\nsphere G 0 0 0\n#if 1\nlist\n  box F(2, 3) 0 0 1 1 1\nend\n#endif\n".repeat(20);
+    let whole = run(&text);
+    for batch in [1, 2, 5, 1000] {
+        let (read, pre) = read_in_batches(&text, &Options::default(), batch);
+        assert_eq!(read.join(" "), whole.text(), "batches of {batch}");
+        assert_eq!(pre.expansions, whole.pre.expansions);
+        assert_eq!(pre.diagnostics, whole.pre.diagnostics);
     }
 }

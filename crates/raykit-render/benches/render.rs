@@ -59,7 +59,7 @@ fn render_once(
 ) -> Duration {
     let start = Instant::now();
     let mut options = AnalysisOptions {
-        keep_tokens: false,
+        keep_syntax: false,
         ..Default::default()
     };
     if rayshade4 {

@@ -112,52 +112,38 @@ impl Shape {
                 center: *center,
                 radius: radius.abs(),
             },
-            Primitive::Box { low, high } => Shape::Box {
-                low: low.min(*high),
-                high: low.max(*high),
+            Primitive::Box(corners) => Shape::Box {
+                low: corners.low.min(corners.high),
+                high: corners.low.max(corners.high),
             },
-            Primitive::Plane { point, normal } => match normal.try_normalize() {
+            Primitive::Plane(plane) => match plane.normal.try_normalize() {
                 Some(normal) => Shape::Plane {
-                    point: *point,
+                    point: plane.point,
                     normal,
                 },
                 None => Shape::Nothing,
             },
-            Primitive::Disc {
-                radius,
-                center,
-                normal,
-            } => match normal.try_normalize() {
+            Primitive::Disc(disc) => match disc.normal.try_normalize() {
                 Some(normal) => Shape::Disc {
-                    center: *center,
+                    center: disc.center,
                     normal,
-                    radius: radius.abs(),
+                    radius: disc.radius.abs(),
                 },
                 None => Shape::Nothing,
             },
-            Primitive::Cylinder { radius, base, apex } => cone(*base, *radius, *apex, *radius),
-            Primitive::Cone {
-                base_radius,
-                base,
-                apex_radius,
-                apex,
-            } => cone(*base, *base_radius, *apex, *apex_radius),
-            Primitive::Torus {
-                swept_radius,
-                tube_radius,
-                center,
-                up,
-            } => match up.try_normalize() {
-                Some(up) if *tube_radius > 0.0 => Shape::Torus(Torus {
-                    center: *center,
+            Primitive::Cylinder(c) => cone(c.base, c.radius, c.apex, c.radius),
+            Primitive::Cone(c) => cone(c.base, c.base_radius, c.apex, c.apex_radius),
+            Primitive::Torus(torus) => match torus.up.try_normalize() {
+                Some(up) if torus.tube_radius > 0.0 => Shape::Torus(Torus {
+                    center: torus.center,
                     up,
                     across: perpendiculars(up),
-                    swept_radius: *swept_radius,
-                    tube_radius: *tube_radius,
+                    swept_radius: torus.swept_radius,
+                    tube_radius: torus.tube_radius,
                 }),
                 _ => Shape::Nothing,
             },
-            Primitive::Triangle { vertices } => triangle(*vertices, None, None),
+            Primitive::Triangle { vertices } => triangle(**vertices, None, None),
             Primitive::PhongTriangle(t) => triangle(t.vertices, Some(t.normals), None),
             Primitive::TriangleUv(t) => triangle(t.vertices, Some(t.normals), Some(t.uvs)),
             Primitive::Polygon { vertices } => polygon(vertices),

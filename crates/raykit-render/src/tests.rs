@@ -3,7 +3,9 @@
 
 use glam::{DAffine3, DVec3};
 use raykit_analysis::{analyze, AnalysisOptions, DiskLoader};
-use raykit_scene::{Primitive, Scene};
+use raykit_scene::{
+    BoxCorners, ConeShape, CylinderShape, DiscShape, PlaneShape, Primitive, Scene, TorusShape,
+};
 
 use crate::ray::Ray;
 use crate::shapes::Shape;
@@ -95,10 +97,10 @@ fn sphere_from_outside_inside_and_grazing() {
 
 #[test]
 fn box_faces_and_inside() {
-    let b = shape(Primitive::Box {
+    let b = shape(Primitive::Box(Box::new(BoxCorners {
         low: DVec3::splat(1.0),
         high: DVec3::splat(-1.0),
-    });
+    })));
     assert_hit(
         &b,
         &ray([-5.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
@@ -129,10 +131,10 @@ fn box_faces_and_inside() {
 
 #[test]
 fn plane_and_disc() {
-    let p = shape(Primitive::Plane {
+    let p = shape(Primitive::Plane(Box::new(PlaneShape {
         point: DVec3::new(0.0, 0.0, -1.0),
         normal: DVec3::new(0.0, 0.0, 3.0),
-    });
+    })));
     assert_hit(
         &p,
         &ray([0.0, 0.0, 4.0], [0.0, 0.0, -1.0]),
@@ -148,11 +150,11 @@ fn plane_and_disc() {
             true
         )
         .is_none());
-    let d = shape(Primitive::Disc {
+    let d = shape(Primitive::Disc(Box::new(DiscShape {
         radius: 1.0,
         center: DVec3::ZERO,
         normal: DVec3::Z,
-    });
+    })));
     assert_hit(
         &d,
         &ray([0.5, 0.0, 2.0], [0.0, 0.0, -1.0]),
@@ -185,20 +187,20 @@ fn shapes_placed_by_an_even_transformation_are_hit_where_their_rays_would_be() {
             evenly,
         ),
         (
-            Primitive::Disc {
+            Primitive::Disc(Box::new(DiscShape {
                 radius: 1.0,
                 center: DVec3::new(0.0, 0.0, 0.5),
                 normal: DVec3::Z,
-            },
+            })),
             across_z,
         ),
         (
-            Primitive::Cone {
+            Primitive::Cone(Box::new(ConeShape {
                 base_radius: 1.0,
                 base: DVec3::ZERO,
                 apex_radius: 0.4,
                 apex: DVec3::new(0.0, 0.0, 1.0),
-            },
+            })),
             across_z,
         ),
     ];
@@ -228,11 +230,11 @@ fn shapes_placed_by_an_even_transformation_are_hit_where_their_rays_would_be() {
         }
     }
     // Squashed across its axis, a cylinder is no longer one.
-    let cylinder = shape(Primitive::Cylinder {
+    let cylinder = shape(Primitive::Cylinder(Box::new(CylinderShape {
         radius: 1.0,
         base: DVec3::ZERO,
         apex: DVec3::Z,
-    });
+    })));
     assert!(cylinder
         .placed(&DAffine3::from_scale(DVec3::new(1.0, 2.0, 1.0)))
         .is_none());
@@ -240,11 +242,11 @@ fn shapes_placed_by_an_even_transformation_are_hit_where_their_rays_would_be() {
 
 #[test]
 fn cylinder_is_open_and_cone_slopes() {
-    let c = shape(Primitive::Cylinder {
+    let c = shape(Primitive::Cylinder(Box::new(CylinderShape {
         radius: 1.0,
         base: DVec3::ZERO,
         apex: DVec3::new(0.0, 0.0, 2.0),
-    });
+    })));
     assert_hit(
         &c,
         &ray([-5.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
@@ -277,12 +279,12 @@ fn cylinder_is_open_and_cone_slopes() {
         .is_none());
     // A cone from radius 1 at z=0 to 0 at z=1: at z=0.5 the radius is 0.5,
     // and the normal leans up at 45 degrees.
-    let k = shape(Primitive::Cone {
+    let k = shape(Primitive::Cone(Box::new(ConeShape {
         base_radius: 1.0,
         base: DVec3::ZERO,
         apex_radius: 0.0,
         apex: DVec3::Z,
-    });
+    })));
     let s = std::f64::consts::FRAC_1_SQRT_2;
     assert_hit(
         &k,
@@ -294,12 +296,12 @@ fn cylinder_is_open_and_cone_slopes() {
 
 #[test]
 fn torus_ring_and_hole() {
-    let t = shape(Primitive::Torus {
+    let t = shape(Primitive::Torus(Box::new(TorusShape {
         swept_radius: 2.0,
         tube_radius: 0.5,
         center: DVec3::ZERO,
         up: DVec3::Z,
-    });
+    })));
     assert_hit(
         &t,
         &ray([-5.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
@@ -333,7 +335,9 @@ fn torus_ring_and_hole() {
 #[test]
 fn triangles_polygons_and_phong_normals() {
     let vertices = [DVec3::ZERO, DVec3::X, DVec3::Y];
-    let t = shape(Primitive::Triangle { vertices });
+    let t = shape(Primitive::Triangle {
+        vertices: Box::new(vertices),
+    });
     assert_hit(
         &t,
         &ray([0.2, 0.2, 1.0], [0.0, 0.0, -1.0]),
@@ -475,15 +479,15 @@ fn degenerate_primitives_draw_nothing_and_unsupported_ones_say_so() {
     );
     assert_eq!(
         shape(Primitive::Triangle {
-            vertices: [DVec3::ZERO; 3]
+            vertices: Box::new([DVec3::ZERO; 3]),
         }),
         Shape::Nothing
     );
     assert_eq!(
-        shape(Primitive::Plane {
+        shape(Primitive::Plane(Box::new(PlaneShape {
             point: DVec3::ZERO,
             normal: DVec3::ZERO
-        }),
+        }))),
         Shape::Nothing
     );
 }

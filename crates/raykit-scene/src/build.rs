@@ -12,6 +12,7 @@ use crate::eval::{
     Variable,
 };
 use crate::names::{NameKind, Scope, Target};
+use crate::objects::Block;
 use crate::surfaces::Attribute;
 use crate::{BuildOptions, Scene, SceneBuild};
 
@@ -21,6 +22,13 @@ pub(crate) struct Builder {
     pub diagnostics: Vec<Diagnostic>,
     pub scene: Scene,
     pub max_nesting: u32,
+    /// The world, then the aggregates open inside it, innermost last.
+    pub blocks: Vec<Block>,
+    /// How deep the reader is inside an aggregate left out for nesting
+    /// too deep; 0 when it is not.
+    pub left_out: usize,
+    /// The first and the last item at the top level.
+    pub top_level: Option<(Span, Span)>,
     /// Scratch space for compiling and running expressions.
     ops: Vec<Op>,
     stack: Vec<f64>,
@@ -34,6 +42,9 @@ impl Builder {
             diagnostics: Vec::new(),
             scene: Scene::new(options),
             max_nesting: options.max_nesting.min(crate::objects::MAX_NESTING),
+            blocks: vec![Block::world()],
+            left_out: 0,
+            top_level: None,
             ops: Vec::new(),
             stack: Vec::new(),
         }
@@ -47,8 +58,8 @@ impl Builder {
             ItemKind::Light(light) => self.light(light, item),
             ItemKind::Atmosphere(atmosphere) => self.atmosphere(atmosphere, item),
             ItemKind::Define { name, value } => self.define(name, value, item),
-            // Objects and surfaces are read by `world`; invalid items have
-            // been reported by the parser.
+            // Objects and surfaces are read by `read_item`; invalid items
+            // have been reported by the parser.
             ItemKind::SurfaceDef(_)
             | ItemKind::ApplySurf(_)
             | ItemKind::NameDef(_)
@@ -241,6 +252,7 @@ impl Builder {
     /// build's frame, indices of refraction left to the atmosphere, and
     /// the uses of names that were never defined.
     pub(crate) fn finish(mut self) -> SceneBuild {
+        self.scene.world = self.world();
         let scene = &mut self.scene;
         scene.animation.time = scene.animation.frame_start(scene.animation.frame);
         let env = scene.environment(scene.animation.frame, scene.animation.time);

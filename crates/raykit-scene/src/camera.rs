@@ -21,6 +21,8 @@ pub struct Camera {
     pub hfov: Setting<f64>,
     /// Degrees, when written; see [`View::vfov`] for the one used.
     pub vfov: Setting<Option<f64>>,
+    /// Where the vfov of the last `fov` is written.
+    pub vfov_written: Option<raykit_span::Span>,
     pub aperture: Setting<f64>,
     /// When not written: the distance from the eye to the look point.
     pub focal_distance: Setting<Option<f64>>,
@@ -37,6 +39,7 @@ impl Camera {
             up: Setting::default_value(defaults.up),
             hfov: Setting::default_value(defaults.hfov),
             vfov: Setting::default_value(None),
+            vfov_written: None,
             aperture: Setting::default_value(defaults.aperture),
             focal_distance: Setting::default_value(None),
             eye_separation: Setting::default_value(None),
@@ -139,6 +142,7 @@ impl Builder {
                     value: vfov,
                     set_at: Some(item.span),
                 };
+                self.scene.camera.vfov_written = vertical.as_ref().map(|v| v.span);
             }
             ItemKind::Aperture(e) => {
                 let aperture = self.number(e, keyword);

@@ -76,7 +76,7 @@ mod tests;
 
 use glam::DVec3;
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::ast;
+use raykit_parser::{ast, Piece};
 
 pub use atmosphere::{Atmosphere, Effect, EffectKind};
 pub use camera::{Camera, View};
@@ -92,8 +92,8 @@ pub struct Evaluated {
 pub use lights::{Light, LightKind};
 pub use names::{Definition, DefinitionId, NameIndex, NameKind, Reference, Target};
 pub use objects::{
-    Aggregate, AggregateKind, NamedObject, Node, NodeId, NodeKind, ObjectId, Primitive,
-    PrimitiveInstance,
+    Aggregate, AggregateKind, BoxCorners, ConeShape, CylinderShape, DiscShape, NamedObject, Node,
+    NodeId, NodeKind, ObjectId, PlaneShape, Primitive, PrimitiveInstance, TorusShape,
 };
 pub use settings::{Animation, Print, RenderSettings, Setting};
 pub use surfaces::{Attribute, Surface, SurfaceAttributes, SurfaceId, SurfaceOrigin};
@@ -148,13 +148,98 @@ pub struct Scene {
     pub variables: Vec<Variable>,
     pub exprs: ExprArena,
     pub prints: Vec<Print>,
+    /// The keyword of the first item at the top level of each file that
+    /// has one there, in the order the files were first met.
+    pub first_items: Vec<raykit_span::Span>,
 }
 
 /// Reads `file` into a scene.
 pub fn build(file: &ast::File, options: &BuildOptions) -> SceneBuild {
     let mut builder = build::Builder::new(options);
-    builder.scene.world = builder.world(&file.items);
+    // A large scene is one long vector of nodes: growing it by doubling
+    // would leave up to half of it unused.
+    builder
+        .scene
+        .nodes
+        .reserve_exact(objects::node_count(&file.items));
+    // The tree is walked with a stack of its own: aggregates may nest
+    // thousands deep.
+    let mut blocks: Vec<(_, Option<(&ast::Item, &ast::Instance)>)> =
+        vec![(file.items.iter(), None)];
+    while let Some((items, opened_by)) = blocks.last_mut() {
+        let Some(item) = items.next() else {
+            if let Some((item, instance)) = opened_by.take() {
+                builder.close(
+                    instance.object.span,
+                    item.span,
+                    &instance.transforms,
+                    &instance.textures,
+                );
+            }
+            blocks.pop();
+            continue;
+        };
+        match objects::aggregate_of(item) {
+            Some((instance, aggregate, naming)) => {
+                builder.open(
+                    &aggregate.kind,
+                    instance.object.keyword,
+                    item.keyword,
+                    naming,
+                );
+                blocks.push((aggregate.items.iter(), Some((item, instance))));
+            }
+            None => builder.read_item(item),
+        }
+    }
     builder.finish()
+}
+
+/// Reads a scene from the parser's pieces as they come, so that a large
+/// scene can be built without its syntax tree ever being whole.
+pub struct SceneBuilder {
+    builder: build::Builder,
+}
+
+impl SceneBuilder {
+    pub fn new(options: &BuildOptions) -> Self {
+        SceneBuilder {
+            builder: build::Builder::new(options),
+        }
+    }
+
+    /// Makes room for the objects of a scene of `bytes` bytes of text, at
+    /// one per 16 bytes (`sphere 1 0 0 0` and its newline take 15). The
+    /// pieces come one at a time, so the nodes cannot be counted first,
+    /// and a vector that grows by copying holds both copies at once; room
+    /// that is never written takes no memory. Room the system will not
+    /// give is not taken: the vector then grows as it must.
+    pub fn make_room_for(&mut self, bytes: usize) {
+        let _ = self.builder.scene.nodes.try_reserve(bytes / 16);
+    }
+
+    /// Reads the next piece, in file order.
+    pub fn push(&mut self, piece: &Piece) {
+        match piece {
+            Piece::Item(item) => self.builder.read_item(item),
+            Piece::Open(opening) => self.builder.open(
+                &opening.kind,
+                opening.keyword,
+                opening.start,
+                opening.naming.as_deref(),
+            ),
+            Piece::Close(closing) => self.builder.close(
+                closing.object,
+                closing.item,
+                &closing.transforms,
+                &closing.textures,
+            ),
+        }
+    }
+
+    pub fn finish(self) -> SceneBuild {
+        self.builder.finish()
+    }
 }
 
 impl Scene {
@@ -181,6 +266,7 @@ impl Scene {
             variables: Vec::new(),
             exprs: ExprArena::default(),
             prints: Vec::new(),
+            first_items: Vec::new(),
         }
     }
 

@@ -62,49 +62,68 @@ pub struct UvTriangle {
     pub uvs: [DVec2; 3],
 }
 
-/// A primitive's geometry, as written (before any transformation).
+/// Opposite corners of a box.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct BoxCorners {
+    pub low: DVec3,
+    pub high: DVec3,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct PlaneShape {
+    pub point: DVec3,
+    pub normal: DVec3,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct DiscShape {
+    pub radius: f64,
+    pub center: DVec3,
+    pub normal: DVec3,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct CylinderShape {
+    pub radius: f64,
+    pub base: DVec3,
+    pub apex: DVec3,
+}
+
+/// rayshade 4.0 makes a cylinder of a cone whose radii are equal.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct ConeShape {
+    pub base_radius: f64,
+    pub base: DVec3,
+    pub apex_radius: f64,
+    pub apex: DVec3,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct TorusShape {
+    pub swept_radius: f64,
+    pub tube_radius: f64,
+    pub center: DVec3,
+    pub up: DVec3,
+}
+
+/// A primitive's geometry, as written (before any transformation). Every
+/// kind larger than a sphere is boxed: a large scene is mostly one kind,
+/// and each node would otherwise take the room of the largest.
 #[derive(Clone, PartialEq, Debug)]
 pub enum Primitive {
     Sphere {
         radius: f64,
         center: DVec3,
     },
-    /// Opposite corners.
-    Box {
-        low: DVec3,
-        high: DVec3,
-    },
-    Plane {
-        point: DVec3,
-        normal: DVec3,
-    },
-    Disc {
-        radius: f64,
-        center: DVec3,
-        normal: DVec3,
-    },
-    Cylinder {
-        radius: f64,
-        base: DVec3,
-        apex: DVec3,
-    },
-    /// rayshade 4.0 makes a cylinder of a cone whose radii are equal.
-    Cone {
-        base_radius: f64,
-        base: DVec3,
-        apex_radius: f64,
-        apex: DVec3,
-    },
-    Torus {
-        swept_radius: f64,
-        tube_radius: f64,
-        center: DVec3,
-        up: DVec3,
-    },
+    Box(Box<BoxCorners>),
+    Plane(Box<PlaneShape>),
+    Disc(Box<DiscShape>),
+    Cylinder(Box<CylinderShape>),
+    Cone(Box<ConeShape>),
+    Torus(Box<TorusShape>),
     Triangle {
-        vertices: [DVec3; 3],
+        vertices: Box<[DVec3; 3]>,
     },
-    // The larger kinds are boxed so that the common ones stay small.
     PhongTriangle(Box<PhongTriangle>),
     TriangleUv(Box<UvTriangle>),
     Polygon {
@@ -140,12 +159,12 @@ impl Primitive {
     fn kind_index(&self) -> usize {
         match self {
             Primitive::Sphere { .. } => 0,
-            Primitive::Box { .. } => 1,
-            Primitive::Plane { .. } => 2,
-            Primitive::Disc { .. } => 3,
-            Primitive::Cylinder { .. } => 4,
-            Primitive::Cone { .. } => 5,
-            Primitive::Torus { .. } => 6,
+            Primitive::Box(_) => 1,
+            Primitive::Plane(_) => 2,
+            Primitive::Disc(_) => 3,
+            Primitive::Cylinder(_) => 4,
+            Primitive::Cone(_) => 5,
+            Primitive::Torus(_) => 6,
             Primitive::Triangle { .. } => 7,
             Primitive::PhongTriangle(_) => 8,
             Primitive::TriangleUv(_) => 9,
@@ -193,7 +212,8 @@ impl AggregateKind {
 #[derive(Clone, PartialEq, Debug)]
 pub struct Aggregate {
     pub kind: AggregateKind,
-    pub children: Vec<NodeId>,
+    /// Boxed, not a vector: a node has the room of its largest kind.
+    pub children: Box<[NodeId]>,
 }
 
 #[derive(Clone, PartialEq, Debug)]
@@ -378,25 +398,61 @@ impl Scene {
 }
 
 /// A block of items being read: the world, or an aggregate.
-struct Block<'a> {
-    items: std::slice::Iter<'a, ast::Item>,
+pub(crate) struct Block {
     /// The `applysurf` surface, for the objects that follow in this block.
     applied: Option<SurfaceId>,
     children: Vec<NodeId>,
     /// The aggregate whose `end` closes this block; `None` for the world.
-    opened_by: Option<Opening<'a>>,
+    opened_by: Option<Opening>,
 }
 
-struct Opening<'a> {
-    instance: &'a ast::Instance,
+impl Block {
+    pub(crate) fn world() -> Self {
+        Block {
+            applied: None,
+            children: Vec::new(),
+            opened_by: None,
+        }
+    }
+}
+
+struct Opening {
     kind: AggregateKind,
+    keyword: Span,
+    start: Span,
     /// Set when the aggregate is the body of `name NAME ...`.
-    naming: Option<Naming<'a>>,
+    naming: Option<Box<ast::Name>>,
+}
+
+/// What an instance says besides its object; for an aggregate it is known
+/// only at its `end`.
+#[derive(Clone, Copy)]
+pub struct InstanceEnd<'a> {
+    /// The object's keyword.
+    pub keyword: Span,
+    /// The object, from its keyword to its last argument or `end`.
+    pub object: Span,
+    /// The whole item, `name` and transforms included.
+    pub item: Span,
+    pub transforms: &'a [ast::Transform],
+    pub textures: &'a [ast::Texture],
+}
+
+impl<'a> InstanceEnd<'a> {
+    fn of(instance: &'a ast::Instance, item: Span) -> Self {
+        InstanceEnd {
+            keyword: instance.object.keyword,
+            object: instance.object.span,
+            item,
+            transforms: &instance.transforms,
+            textures: &instance.textures,
+        }
+    }
 }
 
 /// How many nodes `items` can make at most: one per object at any depth,
 /// and the world.
-fn node_count(items: &[ast::Item]) -> usize {
+pub(crate) fn node_count(items: &[ast::Item]) -> usize {
     let mut count = 1;
     let mut pending = vec![items];
     while let Some(items) = pending.pop() {
@@ -421,52 +477,144 @@ struct Naming<'a> {
     item: Span,
 }
 
+/// The aggregate an item writes, with its instance and name.
+pub(crate) fn aggregate_of(
+    item: &ast::Item,
+) -> Option<(&ast::Instance, &ast::Aggregate, Option<&ast::Name>)> {
+    let (instance, name) = match &item.kind {
+        ItemKind::Instance(instance) => (&**instance, None),
+        ItemKind::NameDef(definition) => (&definition.instance, Some(&definition.name)),
+        _ => return None,
+    };
+    match &instance.object.kind {
+        ObjectKind::Aggregate(aggregate) => Some((instance, aggregate, name)),
+        _ => None,
+    }
+}
+
 impl Builder {
-    /// Reads the file's items; returns the world.
-    pub(crate) fn world(&mut self, items: &[ast::Item]) -> NodeId {
-        // A large scene is one long vector of nodes: growing it by doubling
-        // would leave up to half of it unused.
-        self.scene.nodes.reserve_exact(node_count(items));
-        let mut blocks = vec![Block {
-            items: items.iter(),
+    /// Reads an item of the innermost open block (never an aggregate:
+    /// those come as [`Builder::open`] and [`Builder::close`]).
+    pub(crate) fn read_item(&mut self, item: &ast::Item) {
+        if self.left_out > 0 {
+            return;
+        }
+        if self.blocks.len() == 1 {
+            self.top_level_item(item.keyword, item.span);
+        }
+        let applied = self.innermost().applied;
+        match &item.kind {
+            ItemKind::Instance(instance) => {
+                self.instance(instance, None, InstanceEnd::of(instance, item.span))
+            }
+            ItemKind::NameDef(definition) => {
+                let naming = Naming {
+                    name: &definition.name,
+                    item: item.span,
+                };
+                let end = InstanceEnd::of(&definition.instance, item.span);
+                self.instance(&definition.instance, Some(naming), end)
+            }
+            ItemKind::SurfaceDef(definition) => {
+                self.surface_definition(definition, item.span, applied)
+            }
+            ItemKind::ApplySurf(surface) => {
+                let surface = self.surface(surface, applied);
+                self.innermost().applied = surface;
+            }
+            _ => self.item(item),
+        }
+    }
+
+    /// An aggregate begins: its items follow, up to [`Builder::close`].
+    /// `start` is its item's first keyword (`name`, if it is named).
+    pub(crate) fn open(
+        &mut self,
+        kind: &ast::AggregateKind,
+        keyword: Span,
+        start: Span,
+        naming: Option<&ast::Name>,
+    ) {
+        if self.left_out > 0 || self.blocks.len() as u32 >= self.max_nesting {
+            if self.left_out == 0 {
+                self.too_deep(keyword);
+            }
+            self.left_out += 1;
+            return;
+        }
+        let kind = self.aggregate_kind(kind);
+        self.blocks.push(Block {
             applied: None,
             children: Vec::new(),
-            opened_by: None,
-        }];
-        loop {
-            let block = blocks.last_mut().expect("the world block is popped last");
-            let Some(item) = block.items.next() else {
-                let block = blocks.pop().expect("checked above");
-                let Some(opening) = block.opened_by else {
-                    let span = match (items.first(), items.last()) {
-                        (Some(first), Some(last)) => first.span.join(last.span),
-                        _ => Span::default(),
-                    };
-                    return self.add_world(block.children, span);
-                };
-                let parent = blocks.last_mut().expect("an aggregate is inside the world");
-                self.close_aggregate(opening, block.children, parent);
-                continue;
-            };
-            let applied = block.applied;
-            match &item.kind {
-                ItemKind::Instance(instance) => self.instance(instance, None, &mut blocks),
-                ItemKind::NameDef(definition) => {
-                    let naming = Naming {
-                        name: &definition.name,
-                        item: item.span,
-                    };
-                    self.instance(&definition.instance, Some(naming), &mut blocks)
-                }
-                ItemKind::SurfaceDef(definition) => {
-                    self.surface_definition(definition, item.span, applied)
-                }
-                ItemKind::ApplySurf(surface) => {
-                    let surface = self.surface(surface, applied);
-                    blocks.last_mut().expect("inside a block").applied = surface;
-                }
-                _ => self.item(item),
-            }
+            opened_by: Some(Opening {
+                kind,
+                keyword,
+                start,
+                naming: naming.map(|name| Box::new(name.clone())),
+            }),
+        });
+    }
+
+    /// The innermost open aggregate ends: `object` runs from its keyword
+    /// to its `end`, `item` from its first keyword to its last texture.
+    pub(crate) fn close(
+        &mut self,
+        object: Span,
+        item: Span,
+        transforms: &[ast::Transform],
+        textures: &[ast::Texture],
+    ) {
+        if self.left_out > 0 {
+            self.left_out -= 1;
+            return;
+        }
+        let Some(Block {
+            children,
+            opened_by: Some(opening),
+            ..
+        }) = self.blocks.pop_if(|block| block.opened_by.is_some())
+        else {
+            return;
+        };
+        if self.blocks.len() == 1 {
+            self.top_level_item(opening.start, item);
+        }
+        let end = InstanceEnd {
+            keyword: opening.keyword,
+            object,
+            item,
+            transforms,
+            textures,
+        };
+        self.close_aggregate(opening, children, end);
+    }
+
+    fn innermost(&mut self) -> &mut Block {
+        self.blocks
+            .last_mut()
+            .expect("the world block is never closed")
+    }
+
+    /// Every aggregate is closed: the world is complete.
+    pub(crate) fn world(&mut self) -> NodeId {
+        let children = std::mem::take(&mut self.innermost().children);
+        let span = match self.top_level {
+            Some((first, last)) => first.join(last),
+            None => Span::default(),
+        };
+        self.add_world(children, span)
+    }
+
+    fn top_level_item(&mut self, keyword: Span, span: Span) {
+        let first = self.top_level.map_or(span, |(first, _)| first);
+        self.top_level = Some((first, span));
+        if !self
+            .scene
+            .first_items
+            .iter()
+            .any(|at| at.file == keyword.file)
+        {
+            self.scene.first_items.push(keyword);
         }
     }
 
@@ -475,7 +623,7 @@ impl Builder {
         self.add_node(Node {
             kind: NodeKind::Aggregate(Aggregate {
                 kind: AggregateKind::List,
-                children,
+                children: children.into_boxed_slice(),
             }),
             surface: None,
             transform: None,
@@ -498,35 +646,19 @@ impl Builder {
             .unwrap_or(0)
     }
 
-    /// An instance in a block: an aggregate opens a block of its own, any
-    /// other object is complete at once.
-    fn instance<'a>(
+    /// An instance in a block, complete at once: any object but an
+    /// aggregate.
+    fn instance(
         &mut self,
-        instance: &'a ast::Instance,
-        naming: Option<Naming<'a>>,
-        blocks: &mut Vec<Block<'a>>,
+        instance: &ast::Instance,
+        naming: Option<Naming<'_>>,
+        end: InstanceEnd<'_>,
     ) {
-        let applied = blocks.last().expect("inside a block").applied;
+        let applied = self.innermost().applied;
         let object = &instance.object;
         let (kind, depth_below) = match &object.kind {
-            ObjectKind::Aggregate(aggregate) => {
-                if blocks.len() as u32 >= self.max_nesting {
-                    self.too_deep(object.keyword);
-                    return;
-                }
-                let kind = self.aggregate_kind(&aggregate.kind);
-                blocks.push(Block {
-                    items: aggregate.items.iter(),
-                    applied: None,
-                    children: Vec::new(),
-                    opened_by: Some(Opening {
-                        instance,
-                        kind,
-                        naming,
-                    }),
-                });
-                return;
-            }
+            // Aggregates arrive as `open` and `close`.
+            ObjectKind::Aggregate(_) => return,
             ObjectKind::Primitive { surface, primitive } => {
                 let surface = match surface {
                     Some(surface) => self.surface(surface, applied),
@@ -558,34 +690,23 @@ impl Builder {
                 (None, 0)
             }
         };
-        let node = self.finish_instance(kind, instance, applied, depth_below);
-        self.place(
-            node,
-            naming,
-            object.span,
-            blocks.last_mut().expect("inside a block"),
-        );
+        let node = self.finish_instance(kind, end, applied, depth_below);
+        self.place(node, naming, object.span);
     }
 
-    fn close_aggregate(
-        &mut self,
-        opening: Opening<'_>,
-        children: Vec<NodeId>,
-        parent: &mut Block<'_>,
-    ) {
-        let object = &opening.instance.object;
+    fn close_aggregate(&mut self, opening: Opening, children: Vec<NodeId>, end: InstanceEnd<'_>) {
         let keyword = opening.kind.keyword();
         if children.is_empty() {
             self.warn(
                 "empty-aggregate",
-                object.keyword,
+                opening.keyword,
                 format!("this `{keyword}` contains no objects"),
                 "rayshade 4.0 warns \"Null object defined\" and drops it",
             );
         } else if opening.kind.is_csg() && children.len() != 2 {
             self.warn(
                 "csg-operand-count",
-                object.keyword,
+                opening.keyword,
                 format!(
                     "`{keyword}` combines exactly two objects; this one has {}",
                     children.len()
@@ -596,17 +717,16 @@ impl Builder {
         let depth_below = self.depth_below(&children);
         let kind = NodeKind::Aggregate(Aggregate {
             kind: opening.kind,
-            children,
+            children: children.into_boxed_slice(),
         });
         // The aggregate's own surface is its enclosing block's `applysurf`.
-        let applied = parent.applied;
-        let node = self.finish_instance(
-            Some((kind, applied)),
-            opening.instance,
-            applied,
-            depth_below,
-        );
-        self.place(node, opening.naming, object.span, parent);
+        let applied = self.innermost().applied;
+        let node = self.finish_instance(Some((kind, applied)), end, applied, depth_below);
+        let naming = opening.naming.as_deref().map(|name| Naming {
+            name,
+            item: end.item,
+        });
+        self.place(node, naming, end.object);
     }
 
     /// Adds the transformations and textures written after the object.
@@ -614,12 +734,12 @@ impl Builder {
     fn finish_instance(
         &mut self,
         node: Option<(NodeKind, Option<SurfaceId>)>,
-        instance: &ast::Instance,
+        end: InstanceEnd<'_>,
         applied: Option<SurfaceId>,
         depth_below: u32,
     ) -> Option<NodeId> {
-        let transform = self.transform(&instance.transforms);
-        let textures: Box<[Texture]> = instance
+        let transform = self.transform(end.transforms);
+        let textures: Box<[Texture]> = end
             .textures
             .iter()
             .filter_map(|texture| self.texture(texture, applied))
@@ -628,7 +748,7 @@ impl Builder {
         let depth = depth_below + 1;
         // The world adds one more level above every object.
         if depth >= self.max_nesting {
-            self.too_deep(instance.object.keyword);
+            self.too_deep(end.keyword);
             return None;
         }
         Some(self.add_node(Node {
@@ -637,21 +757,15 @@ impl Builder {
             transform,
             textures,
             depth,
-            span: instance.object.span,
+            span: end.object,
         }))
     }
 
     /// Puts a finished object where it belongs: in its block, or under
     /// its name.
-    fn place(
-        &mut self,
-        node: Option<NodeId>,
-        naming: Option<Naming<'_>>,
-        span: Span,
-        block: &mut Block<'_>,
-    ) {
+    fn place(&mut self, node: Option<NodeId>, naming: Option<Naming<'_>>, span: Span) {
         let Some(naming) = naming else {
-            block.children.extend(node);
+            self.innermost().children.extend(node);
             return;
         };
         let id = ObjectId(self.scene.objects.len() as u32);
@@ -712,38 +826,38 @@ impl Builder {
                 radius: self.number(&sphere.radius, "sphere"),
                 center: self.vector(&sphere.center, "sphere"),
             },
-            P::Box(corners) => Primitive::Box {
+            P::Box(corners) => Primitive::Box(Box::new(BoxCorners {
                 low: self.vector(&corners.low, "box"),
                 high: self.vector(&corners.high, "box"),
-            },
-            P::Plane(plane) => Primitive::Plane {
+            })),
+            P::Plane(plane) => Primitive::Plane(Box::new(PlaneShape {
                 point: self.vector(&plane.point, "plane"),
                 normal: self.vector(&plane.normal, "plane"),
-            },
-            P::Disc(disc) => Primitive::Disc {
+            })),
+            P::Disc(disc) => Primitive::Disc(Box::new(DiscShape {
                 radius: self.number(&disc.radius, "disc"),
                 center: self.vector(&disc.center, "disc"),
                 normal: self.vector(&disc.normal, "disc"),
-            },
-            P::Cylinder(cylinder) => Primitive::Cylinder {
+            })),
+            P::Cylinder(cylinder) => Primitive::Cylinder(Box::new(CylinderShape {
                 radius: self.number(&cylinder.radius, "cylinder"),
                 base: self.vector(&cylinder.base, "cylinder"),
                 apex: self.vector(&cylinder.apex, "cylinder"),
-            },
-            P::Cone(cone) => Primitive::Cone {
+            })),
+            P::Cone(cone) => Primitive::Cone(Box::new(ConeShape {
                 base_radius: self.number(&cone.base_radius, "cone"),
                 base: self.vector(&cone.base, "cone"),
                 apex_radius: self.number(&cone.apex_radius, "cone"),
                 apex: self.vector(&cone.apex, "cone"),
-            },
-            P::Torus(torus) => Primitive::Torus {
+            })),
+            P::Torus(torus) => Primitive::Torus(Box::new(TorusShape {
                 swept_radius: self.number(&torus.swept_radius, "torus"),
                 tube_radius: self.number(&torus.tube_radius, "torus"),
                 center: self.vector(&torus.center, "torus"),
                 up: self.vector(&torus.up, "torus"),
-            },
+            })),
             P::Triangle { vertices } => Primitive::Triangle {
-                vertices: vertices.each_ref().map(|v| self.vector(v, "triangle")),
+                vertices: Box::new(vertices.each_ref().map(|v| self.vector(v, "triangle"))),
             },
             P::PhongTriangle { vertices } => {
                 let mut triangle = PhongTriangle {

@@ -167,7 +167,7 @@ fn coin_is_animated() {
     let coin_transforms = |build: &SceneBuild| {
         let mut found = Vec::new();
         build.scene.for_each_primitive_instance(|p| {
-            if !matches!(p.primitive, Primitive::Plane { .. }) {
+            if !matches!(p.primitive, Primitive::Plane(_)) {
                 assert!(p.animated);
                 found.push(p.world_from_object);
             }
@@ -325,7 +325,7 @@ fn mtv() {
         .nodes
         .iter()
         .find_map(|n| match &n.kind {
-            NodeKind::Primitive(Primitive::Box { low, high }) if low.z < 0.0 => Some((*low, *high)),
+            NodeKind::Primitive(Primitive::Box(b)) if b.low.z < 0.0 => Some((b.low, b.high)),
             _ => None,
         })
         .unwrap();
@@ -408,7 +408,7 @@ fn boxball() {
     );
     let mut boxes = Vec::new();
     scene.for_each_primitive_instance(|p| {
-        if matches!(p.primitive, Primitive::Box { .. }) {
+        if matches!(p.primitive, Primitive::Box(_)) {
             boxes.push(p.surface);
         }
     });

@@ -1,7 +1,11 @@
 //! Parses scene text through the real preprocessor.
+#![allow(dead_code)]
 
-use raykit_parser::{ast, parse, Parse};
-use raykit_preprocessor::{preprocess, DiskLoader, Options};
+use std::path::Path;
+
+use proptest::prelude::*;
+use raykit_parser::{ast, parse, parse_in_batches, parse_pieces_in_batches, Parse, TreeBuilder};
+use raykit_preprocessor::{preprocess, DiskLoader, Options, TokenSource};
 use raykit_span::{SourceDb, SourceFile};
 
 pub struct Parsed {
@@ -63,4 +67,41 @@ pub fn number(expr: &ast::Expr) -> f64 {
         ast::ExprKind::Number(value) => value,
         ref other => panic!("not a number: {other:?}"),
     }
+}
+
+/// Parses `bytes` whole, then in batches of each of `batches` tokens, both
+/// from preprocessed tokens and straight from a [`TokenSource`]; fails
+/// unless every batched reading builds the tree of the whole parse, and
+/// the two readings in equal batches report the same errors and leave no
+/// token unread.
+pub fn check_batches(
+    path: Option<&Path>,
+    bytes: &[u8],
+    batches: &[usize],
+) -> Result<(), TestCaseError> {
+    let file = || SourceFile::from_bytes("scene.ray", path.map(Path::to_path_buf), bytes.to_vec());
+    let options = Options::default();
+    let mut db = SourceDb::new();
+    let root = db.add(file());
+    let pre = preprocess(&mut db, root, &options, &DiskLoader);
+    let whole = parse(&pre, &db, root);
+    for &batch in batches {
+        let in_batches = parse_in_batches(&pre, &db, root, batch);
+        prop_assert!(in_batches.file == whole.file, "batches of {}", batch);
+        let mut db = SourceDb::new();
+        let root = db.add(file());
+        let mut source = TokenSource::new(&mut db, root, &options, &DiskLoader);
+        let mut tree = TreeBuilder::default();
+        let diagnostics =
+            parse_pieces_in_batches(&mut source, root, batch, &mut |piece| tree.push(piece));
+        prop_assert_eq!(
+            &diagnostics,
+            &in_batches.diagnostics,
+            "batches of {}",
+            batch
+        );
+        prop_assert!(tree.finish() == whole.file, "batches of {}", batch);
+        prop_assert!(source.pending().is_empty(), "batches of {}", batch);
+    }
+    Ok(())
 }

@@ -1,0 +1,53 @@
+//! A check that reads a scene piece by piece, holding neither its tokens
+//! nor its syntax tree, finds what a full analysis finds and builds the
+//! same scene: on every rayshade example and every scene of the project.
+
+use std::path::{Path, PathBuf};
+
+use raykit_analysis::{analyze_path, AnalysisOptions};
+use raykit_lint::{lint, LintSettings};
+
+fn scenes_in(dir: &Path) -> Vec<PathBuf> {
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|err| panic!("{}: {err}", dir.display()))
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|e| e == "ray"))
+        .collect();
+    scenes.sort();
+    scenes
+}
+
+#[test]
+fn reading_piece_by_piece_finds_what_a_full_analysis_finds() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let folders = [
+        root.join("../shared/scenes/rayshade4-examples"),
+        root.join("scenes"),
+        root.join("tests/render"),
+        root.join("tests/fmt"),
+    ];
+    let settings = LintSettings::default();
+    let mut checked = 0;
+    for path in folders.iter().flat_map(|dir| scenes_in(dir)) {
+        let analyze = |keep_syntax| {
+            let options = AnalysisOptions {
+                keep_syntax,
+                ..AnalysisOptions::default()
+            };
+            analyze_path(&path, &options).unwrap()
+        };
+        let full = analyze(true);
+        let streamed = analyze(false);
+        let name = path.display();
+        assert!(streamed.preprocessed.tokens.is_empty(), "{name}");
+        assert!(streamed.parse.file.items.is_empty(), "{name}");
+        assert_eq!(lint(&streamed, &settings), lint(&full, &settings), "{name}");
+        assert!(
+            streamed.scene.scene == full.scene.scene,
+            "{name}: the scene"
+        );
+        assert_eq!(streamed.scene.names, full.scene.names, "{name}: the names");
+        checked += 1;
+    }
+    assert!(checked >= 14 + 8, "{checked} scenes");
+}

@@ -1,0 +1,43 @@
+//! What the parser hands over, in file order: items, and aggregates as a
+//! head, their items and an `end`. [`crate::TreeBuilder`] puts the pieces
+//! together into the syntax tree; a reader that needs no tree (a one-shot
+//! check of a large scene) takes them one by one instead.
+
+use raykit_span::Span;
+
+use crate::ast::{AggregateKind, Item, Name, Texture, Transform};
+
+#[derive(Clone, PartialEq, Debug)]
+pub enum Piece {
+    /// A whole item; never an aggregate.
+    Item(Item),
+    /// The head of an aggregate: the pieces up to the matching
+    /// [`Piece::Close`] are its items.
+    Open(Opening),
+    /// The end of the innermost open aggregate.
+    Close(Closing),
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Opening {
+    pub kind: AggregateKind,
+    /// The aggregate's keyword (`list`, `grid`, ...).
+    pub keyword: Span,
+    /// `name NAME` written before it.
+    pub naming: Option<Box<Name>>,
+    /// The item's first keyword: `name` if it is named, else `keyword`.
+    pub start: Span,
+}
+
+#[derive(Clone, PartialEq, Debug)]
+pub struct Closing {
+    /// The `end` keyword; `None` when the file ended first.
+    pub end: Option<Span>,
+    pub transforms: Box<[Transform]>,
+    pub textures: Box<[Texture]>,
+    /// The object, from its keyword to its `end` (to the last token of the
+    /// file without one).
+    pub object: Span,
+    /// The whole item, from its first keyword to its last texture.
+    pub item: Span,
+}
