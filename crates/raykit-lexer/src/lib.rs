@@ -4,8 +4,6 @@
 
 use logos::Logos;
 
-mod scan;
-
 /// Every kind of token in a scene file. Keywords are reserved: a name can
 /// never be spelled like one.
 #[derive(Logos, Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
@@ -398,7 +396,7 @@ impl TokenKind {
     }
 
     /// The spelling of a keyword; `None` for every other kind.
-    pub const fn keyword_text(self) -> Option<&'static str> {
+    pub fn keyword_text(self) -> Option<&'static str> {
         Some(match self {
             TokenKind::KwEyep => "eyep",
             TokenKind::KwLookp => "lookp",
@@ -569,7 +567,13 @@ impl Token {
 /// token; bytes that start no token come out as [`TokenKind::Error`].
 /// `base` is added to every offset (for re-lexing a part of a file).
 pub fn lex(text: &str, base: u32) -> impl Iterator<Item = Token> + '_ {
-    scan::Lexer::new(text, base)
+    TokenKind::lexer(text)
+        .spanned()
+        .map(move |(kind, range)| Token {
+            kind: kind.unwrap_or(TokenKind::Error),
+            start: base + range.start as u32,
+            len: (range.end - range.start) as u32,
+        })
 }
 
 /// All tokens of `text`, trivia included: the lossless view for the

@@ -145,102 +145,16 @@ struct Unresolved {
     definitions_before: usize,
 }
 
-/// A name of at most [`MAX_SHORT_NAME`] bytes as a key: its first and last
-/// eight (or four) bytes, which overlap in a name shorter than both, or for
-/// a name under four bytes its first, middle and last byte. With the
-/// length, they tell every such name from every other.
-#[derive(Clone, Copy, PartialEq, Eq, Hash)]
-struct ShortName {
-    first: u64,
-    last: u64,
-    length: u8,
-}
-
-const MAX_SHORT_NAME: usize = 16;
-
-impl ShortName {
-    fn new(name: &str) -> ShortName {
-        let bytes = name.as_bytes();
-        let length = bytes.len();
-        let (first, last) = if length >= 8 {
-            (
-                u64::from_le_bytes(word(&bytes[..8])),
-                u64::from_le_bytes(word(&bytes[length - 8..])),
-            )
-        } else if length >= 4 {
-            (
-                u64::from(u32::from_le_bytes(word(&bytes[..4]))),
-                u64::from(u32::from_le_bytes(word(&bytes[length - 4..]))),
-            )
-        } else if length > 0 {
-            let spread = u64::from(bytes[0])
-                | u64::from(bytes[length / 2]) << 8
-                | u64::from(bytes[length - 1]) << 16;
-            (spread, 0)
-        } else {
-            (0, 0)
-        };
-        ShortName {
-            first,
-            last,
-            length: length as u8,
-        }
-    }
-}
-
-fn word<const N: usize>(bytes: &[u8]) -> [u8; N] {
-    bytes.try_into().expect("a slice of the word's length")
-}
-
-/// The definitions in force for one kind of name.
-///
-/// A large scene uses a name for nearly every object, and names are short:
-/// as a [`ShortName`], one compares in a few instructions, where a string
-/// key costs a call to memcmp on every use.
-#[derive(Default)]
-struct Table {
-    short: FxHashMap<ShortName, DefinitionId>,
-    long: FxHashMap<Box<str>, DefinitionId>,
-}
-
-impl Table {
-    // Inlined into `Scope::lookup`, with the rare long names out of line:
-    // the call and the frame the string comparison needs cost a good part
-    // of what finding a short name does.
-    #[inline(always)]
-    fn get(&self, name: &str) -> Option<DefinitionId> {
-        if name.len() <= MAX_SHORT_NAME {
-            self.short.get(&ShortName::new(name)).copied()
-        } else {
-            self.get_long(name)
-        }
-    }
-
-    #[inline(never)]
-    fn get_long(&self, name: &str) -> Option<DefinitionId> {
-        self.long.get(name).copied()
-    }
-
-    /// Returns the definition this one replaces, if any.
-    fn insert(&mut self, name: &str, id: DefinitionId) -> Option<DefinitionId> {
-        if name.len() <= MAX_SHORT_NAME {
-            self.short.insert(ShortName::new(name), id)
-        } else {
-            self.long.insert(name.into(), id)
-        }
-    }
-}
-
 /// The names in force while the file is read.
 #[derive(Default)]
 pub(crate) struct Scope {
     pub index: NameIndex,
-    current: [Table; 3],
+    current: [FxHashMap<Box<str>, DefinitionId>; 3],
     unresolved: Vec<Unresolved>,
 }
 
 impl Scope {
-    fn table(&self, kind: NameKind) -> &Table {
+    fn table(&self, kind: NameKind) -> &FxHashMap<Box<str>, DefinitionId> {
         &self.current[kind as usize]
     }
 
@@ -253,12 +167,12 @@ impl Scope {
             item,
             target,
         });
-        self.current[target.kind() as usize].insert(&name.text, id)
+        self.current[target.kind() as usize].insert(name.text.clone(), id)
     }
 
     /// Records a use and returns what it refers to.
     pub fn lookup(&mut self, kind: NameKind, name: &ast::Name) -> Option<Target> {
-        let definition = self.table(kind).get(&name.text);
+        let definition = self.table(kind).get(&*name.text).copied();
         self.index.references.push(Reference {
             kind,
             span: name.span,
@@ -279,7 +193,7 @@ impl Scope {
     }
 
     pub fn is_defined(&self, kind: NameKind, name: &str) -> bool {
-        self.table(kind).get(name).is_some()
+        self.table(kind).contains_key(name)
     }
 
     /// Reports every use that found no definition.
@@ -389,53 +303,6 @@ fn edit_distance(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proptest::prelude::*;
-    use std::collections::HashMap;
-
-    proptest! {
-        /// Short or long, the table answers as a map keyed by the text
-        /// would: names of every length around the words' sizes, alike but
-        /// for one byte, must stay apart.
-        #[test]
-        fn the_table_is_a_map_of_names(
-            steps in proptest::collection::vec(("[ab\0]{0,18}", any::<bool>()), 0..60)
-        ) {
-            let mut table = Table::default();
-            let mut expected: HashMap<String, DefinitionId> = HashMap::new();
-            for (i, (name, define)) in steps.iter().enumerate() {
-                let id = DefinitionId(i as u32);
-                if *define {
-                    prop_assert_eq!(table.insert(name, id), expected.insert(name.clone(), id));
-                } else {
-                    prop_assert_eq!(table.get(name), expected.get(name).copied());
-                }
-            }
-            for (name, id) in &expected {
-                prop_assert_eq!(table.get(name), Some(*id));
-            }
-        }
-    }
-
-    #[test]
-    fn names_alike_but_for_one_byte_are_apart() {
-        let mut table = Table::default();
-        let mut names = Vec::new();
-        for length in 0..=20 {
-            let base = "a".repeat(length);
-            names.push(base.clone());
-            for at in 0..length {
-                let mut changed = base.clone().into_bytes();
-                changed[at] = b'b';
-                names.push(String::from_utf8(changed).unwrap());
-            }
-        }
-        for (i, name) in names.iter().enumerate() {
-            assert_eq!(table.insert(name, DefinitionId(i as u32)), None, "{name:?}");
-        }
-        for (i, name) in names.iter().enumerate() {
-            assert_eq!(table.get(name), Some(DefinitionId(i as u32)), "{name:?}");
-        }
-    }
 
     #[test]
     fn edit_distances() {
