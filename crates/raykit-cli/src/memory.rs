@@ -14,9 +14,10 @@ const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
 const LARGE_SCENE_BYTES: usize = 1 << 20;
 
 /// By default mimalloc keeps freed pages for a while before it gives them
-/// back, so memory freed while a large scene is parsed (growing vectors,
-/// temporary argument lists) still counts when the syntax tree peaks:
-/// about a sixth of the peak on the 12 MB benchmark scene. For small
+/// back, so memory freed while a large scene is read (each piece once it
+/// is built into the scene, vectors that grow by copying) still counts at
+/// the peak: the 3.2 MB sphere benchmark scene peaks at 41,700 KiB that
+/// way instead of 28,400 (`/usr/bin/time`, 2026-12-21). For small
 /// scenes giving pages back costs time and saves nothing that matters (a
 /// folder of 1,000 of them made 2,566 `madvise` calls), so only a scene of
 /// [`LARGE_SCENE_BYTES`] or more turns it on, for the rest of the run.
