@@ -109,6 +109,11 @@ impl Preprocessor<'_> {
         if self.batch_pos != self.batch.len() || self.stopped {
             return;
         }
+        let room = self
+            .options
+            .limits
+            .max_expanded_tokens
+            .saturating_sub(self.made());
         let Some(frame) = self.frames.last_mut() else {
             return;
         };
@@ -119,11 +124,6 @@ impl Preprocessor<'_> {
         self.batch_pos = 0;
         let file = frame.file;
         let from = frame.lexed_to as usize;
-        let room = self
-            .options
-            .limits
-            .max_expanded_tokens
-            .saturating_sub(self.released + self.out.tokens.len());
         let emitted_before = self.out.tokens.len();
         let stop_at = (emitted_before + room).min(wanted);
         let mut at_line_start = frame.at_line_start;

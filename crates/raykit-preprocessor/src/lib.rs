@@ -291,7 +291,7 @@ pub fn preprocess(
     // are not resident).
     let room = source.preprocessor.db.get(root).text.len() / 2;
     source.preprocessor.out.tokens.reserve(room);
-    while source.fill(usize::MAX) {}
+    source.fill(usize::MAX);
     source.finish()
 }
 

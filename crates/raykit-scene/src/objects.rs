@@ -427,23 +427,20 @@ struct Opening {
 /// What an instance says besides its object; for an aggregate it is known
 /// only at its `end`.
 #[derive(Clone, Copy)]
-pub struct InstanceEnd<'a> {
+struct InstanceEnd<'a> {
     /// The object's keyword.
-    pub keyword: Span,
+    keyword: Span,
     /// The object, from its keyword to its last argument or `end`.
-    pub object: Span,
-    /// The whole item, `name` and transforms included.
-    pub item: Span,
-    pub transforms: &'a [ast::Transform],
-    pub textures: &'a [ast::Texture],
+    object: Span,
+    transforms: &'a [ast::Transform],
+    textures: &'a [ast::Texture],
 }
 
 impl<'a> InstanceEnd<'a> {
-    fn of(instance: &'a ast::Instance, item: Span) -> Self {
+    fn of(instance: &'a ast::Instance) -> Self {
         InstanceEnd {
             keyword: instance.object.keyword,
             object: instance.object.span,
-            item,
             transforms: &instance.transforms,
             textures: &instance.textures,
         }
@@ -505,14 +502,14 @@ impl Builder {
         let applied = self.innermost().applied;
         match &item.kind {
             ItemKind::Instance(instance) => {
-                self.instance(instance, None, InstanceEnd::of(instance, item.span))
+                self.instance(instance, None, InstanceEnd::of(instance))
             }
             ItemKind::NameDef(definition) => {
                 let naming = Naming {
                     name: &definition.name,
                     item: item.span,
                 };
-                let end = InstanceEnd::of(&definition.instance, item.span);
+                let end = InstanceEnd::of(&definition.instance);
                 self.instance(&definition.instance, Some(naming), end)
             }
             ItemKind::SurfaceDef(definition) => {
@@ -582,11 +579,10 @@ impl Builder {
         let end = InstanceEnd {
             keyword: opening.keyword,
             object,
-            item,
             transforms,
             textures,
         };
-        self.close_aggregate(opening, children, end);
+        self.close_aggregate(opening, children, end, item);
     }
 
     fn innermost(&mut self) -> &mut Block {
@@ -694,7 +690,14 @@ impl Builder {
         self.place(node, naming, object.span);
     }
 
-    fn close_aggregate(&mut self, opening: Opening, children: Vec<NodeId>, end: InstanceEnd<'_>) {
+    /// `item` is the aggregate's whole item, its name included.
+    fn close_aggregate(
+        &mut self,
+        opening: Opening,
+        children: Vec<NodeId>,
+        end: InstanceEnd<'_>,
+        item: Span,
+    ) {
         let keyword = opening.kind.keyword();
         if children.is_empty() {
             self.warn(
@@ -722,10 +725,7 @@ impl Builder {
         // The aggregate's own surface is its enclosing block's `applysurf`.
         let applied = self.innermost().applied;
         let node = self.finish_instance(Some((kind, applied)), end, applied, depth_below);
-        let naming = opening.naming.as_deref().map(|name| Naming {
-            name,
-            item: end.item,
-        });
+        let naming = opening.naming.as_deref().map(|name| Naming { name, item });
         self.place(node, naming, end.object);
     }
 
