@@ -19,7 +19,9 @@ pub struct AnalysisOptions {
     /// Keep the preprocessed tokens and the syntax tree. The language
     /// server needs them; a one-shot check reads the file batch by batch
     /// and builds the scene piece by piece instead, holding neither whole,
-    /// which keeps its memory near the scene's own.
+    /// which keeps its memory near the scene's own (and it records only
+    /// the uses of names the linter reads: see
+    /// [`BuildOptions::record_every_use`]).
     pub keep_syntax: bool,
 }
 
@@ -106,7 +108,12 @@ pub fn analyze_unless(
         (preprocessed, parse, scene)
     } else {
         let mut source = TokenSource::new(&mut db, root, &options.preprocess, loader);
-        let mut builder = SceneBuilder::new(&options.build);
+        // Nothing navigates a one-shot check's scene.
+        let build = BuildOptions {
+            record_every_use: false,
+            ..options.build
+        };
+        let mut builder = SceneBuilder::new(&build);
         builder.make_room_for(text_bytes);
         let diagnostics =
             raykit_parser::parse_pieces(&mut source, root, &mut |piece| builder.push(&piece));

@@ -1,11 +1,13 @@
 //! A check that reads a scene piece by piece, holding neither its tokens
 //! nor its syntax tree, finds what a full analysis finds and builds the
 //! same scene: on every rayshade example and every scene of the project.
+//! It keeps only the uses of names the linter reads.
 
 use std::path::{Path, PathBuf};
 
 use raykit_analysis::{analyze_path, AnalysisOptions};
 use raykit_lint::{lint, LintSettings};
+use raykit_scene::{NameKind, Reference};
 
 fn scenes_in(dir: &Path) -> Vec<PathBuf> {
     let mut scenes: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -28,6 +30,7 @@ fn reading_piece_by_piece_finds_what_a_full_analysis_finds() {
     ];
     let settings = LintSettings::default();
     let mut checked = 0;
+    let mut resolved_uses_left_out = 0;
     for path in folders.iter().flat_map(|dir| scenes_in(dir)) {
         let analyze = |keep_syntax| {
             let options = AnalysisOptions {
@@ -46,8 +49,25 @@ fn reading_piece_by_piece_finds_what_a_full_analysis_finds() {
             streamed.scene.scene == full.scene.scene,
             "{name}: the scene"
         );
-        assert_eq!(streamed.scene.names, full.scene.names, "{name}: the names");
+        let names = &full.scene.names;
+        assert_eq!(
+            streamed.scene.names.definitions, names.definitions,
+            "{name}: the definitions, each with its count of uses"
+        );
+        let read_by_the_linter = |reference: &&Reference| {
+            reference.definition.is_none() || reference.kind == NameKind::Variable
+        };
+        let kept: Vec<&Reference> = names.references.iter().filter(read_by_the_linter).collect();
+        assert_eq!(
+            streamed.scene.names.references.iter().collect::<Vec<_>>(),
+            kept,
+            "{name}: the uses kept"
+        );
+        if names.references.iter().any(|r| !read_by_the_linter(&r)) {
+            resolved_uses_left_out += 1;
+        }
         checked += 1;
     }
     assert!(checked >= 14 + 8, "{checked} scenes");
+    assert!(resolved_uses_left_out >= 14, "{resolved_uses_left_out}");
 }

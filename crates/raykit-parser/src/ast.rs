@@ -5,16 +5,20 @@
 //! would make later stages report false errors.
 
 use raykit_span::Span;
+pub use smol_str::SmolStr;
 
 #[derive(Clone, PartialEq, Debug, Default)]
 pub struct File {
     pub items: Vec<Item>,
 }
 
-/// A name or a file name, as written.
+/// A name or a file name, as written. Its text is kept inline when short,
+/// as nearly every name is: a scene names a surface on each of its
+/// objects, and a heap allocation each would cost as much as reading the
+/// object's numbers.
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct Name {
-    pub text: Box<str>,
+    pub text: SmolStr,
     pub span: Span,
 }
 

@@ -5,6 +5,7 @@
 //! numbers is read whole and its length checked against the keyword's
 //! [`Signature`], which gives messages in the user's terms.
 
+use std::cell::{Cell, OnceCell};
 use std::rc::Rc;
 
 use chumsky::input::{Emitter, InputRef};
@@ -47,15 +48,29 @@ impl<'s, O> KeywordTable<'s, O> {
     }
 }
 
-/// The numbers of a run whose length has been checked.
-struct Args(std::vec::IntoIter<Expr>);
+/// The numbers of a run whose length has been checked, taken in order.
+struct Args {
+    exprs: Vec<Expr>,
+    taken: usize,
+}
 
 impl Args {
+    fn new(exprs: Vec<Expr>) -> Self {
+        Args { exprs, taken: 0 }
+    }
+
     fn expr(&mut self) -> Expr {
-        self.0.next().unwrap_or(Expr {
+        let invalid = Expr {
             kind: ExprKind::Invalid,
             span: Span::default(),
-        })
+        };
+        match self.exprs.get_mut(self.taken) {
+            Some(expr) => {
+                self.taken += 1;
+                std::mem::replace(expr, invalid)
+            }
+            None => invalid,
+        }
     }
 
     fn vector(&mut self) -> Vector {
@@ -63,8 +78,49 @@ impl Args {
     }
 
     fn remaining(&self) -> usize {
-        self.0.len()
+        self.exprs.len() - self.taken
     }
+
+    /// The emptied vector, room for the next run.
+    fn into_room(mut self) -> Vec<Expr> {
+        self.exprs.clear();
+        self.exprs
+    }
+}
+
+/// Reads a run of arguments into `args`: signed numbers and parenthesised
+/// expressions, up to `limit` of them. Most of a scene's bytes are such
+/// runs, so this loop peeks instead of trying alternatives, and ends a run
+/// without building an error.
+fn read_arguments<'s>(
+    c: &'s TokenContext<'s>,
+    paren: &P<'s, Expr>,
+    inp: &mut Input<'s, '_>,
+    limit: usize,
+    args: &mut Vec<Expr>,
+) -> Result<(), Rich<'s, T>> {
+    while args.len() < limit {
+        let at = here(inp);
+        let (value, end) = match inp.peek() {
+            Some(T::Number) => (c.number(at), at),
+            Some(sign @ (T::Minus | T::Plus)) if c.kind(at + 1) == Some(T::Number) => {
+                inp.skip();
+                let value = c.number(at + 1);
+                (if sign == T::Minus { -value } else { value }, at + 1)
+            }
+            Some(T::LParen) => {
+                args.push(inp.parse(paren)?);
+                continue;
+            }
+            _ => break,
+        };
+        inp.skip();
+        args.push(Expr {
+            kind: ExprKind::Number(value),
+            span: c.site(at).join(c.site(end)),
+        });
+    }
+    Ok(())
 }
 
 /// Checks a run against `signature`, reporting a mismatch at `at`.
@@ -79,7 +135,7 @@ fn check(
             emitter.emit(Rich::custom(at, message));
             None
         }
-        None => Some(Args(args.into_iter())),
+        None => Some(Args::new(args)),
     }
 }
 
@@ -118,45 +174,42 @@ const INTENSITY: &str = "a grey level or an r g b colour";
 
 pub(crate) struct Grammar<'s> {
     c: &'s TokenContext<'s>,
+    /// A parenthesised expression: built once and shared by every run of
+    /// arguments. The expression grammar is the largest part of the item
+    /// table, which is built for every batch; one per run made that
+    /// 38,000 allocations.
+    paren: P<'s, Expr>,
+    /// Built once and shared by every object, for the same reason: its
+    /// components hold runs of arguments of their own.
+    optional_surface: OnceCell<P<'s, Option<Surface>>>,
+}
+
+/// The name written at `at`.
+fn name_at(c: &TokenContext<'_>, at: SimpleSpan) -> Name {
+    Name {
+        text: c.text(at.start).into(),
+        span: c.span(at),
+    }
 }
 
 impl<'s> Grammar<'s> {
     pub fn new(c: &'s TokenContext<'s>) -> Self {
-        Grammar { c }
+        Grammar {
+            c,
+            paren: paren_argument(c).boxed(),
+            optional_surface: OnceCell::new(),
+        }
     }
 
-    /// A run of arguments: signed numbers and parenthesised expressions,
-    /// up to `limit` of them. Most of a scene's bytes are such runs, so
-    /// this loop peeks instead of trying alternatives, and ends a run
-    /// without building an error.
+    /// A run of up to `limit` arguments (see [`read_arguments`]).
     fn arguments(&self, limit: usize) -> P<'s, Vec<Expr>> {
         let c = self.c;
-        let paren = paren_argument(c).boxed();
+        let paren = self.paren.clone();
         custom(move |inp: &mut Input<'s, '_>| {
             // Room for the longest common run (a triangle's nine numbers)
             // at once, instead of growing through 4, 8 and 16.
             let mut args = Vec::with_capacity(limit.min(TYPICAL_LONGEST_RUN));
-            while args.len() < limit {
-                let at = here(inp);
-                let (value, end) = match inp.peek() {
-                    Some(T::Number) => (c.number(at), at),
-                    Some(sign @ (T::Minus | T::Plus)) if c.kind(at + 1) == Some(T::Number) => {
-                        inp.skip();
-                        let value = c.number(at + 1);
-                        (if sign == T::Minus { -value } else { value }, at + 1)
-                    }
-                    Some(T::LParen) => {
-                        args.push(inp.parse(&paren)?);
-                        continue;
-                    }
-                    _ => break,
-                };
-                inp.skip();
-                args.push(Expr {
-                    kind: ExprKind::Number(value),
-                    span: c.site(at).join(c.site(end)),
-                });
-            }
+            read_arguments(c, &paren, inp, limit, &mut args)?;
             Ok(args)
         })
         .boxed()
@@ -192,13 +245,6 @@ impl<'s> Grammar<'s> {
             .boxed()
     }
 
-    fn name_at(&self, at: SimpleSpan) -> Name {
-        Name {
-            text: self.c.text(at.start).into(),
-            span: self.c.span(at),
-        }
-    }
-
     /// A name being defined; a keyword there is reported and read as the name.
     fn new_name(&self, what: &'static str) -> P<'s, Name> {
         let c = self.c;
@@ -225,7 +271,7 @@ impl<'s> Grammar<'s> {
     fn name(&self) -> P<'s, Name> {
         let c = self.c;
         just(T::Name)
-            .map_with(move |_, e| Grammar { c }.name_at(e.span()))
+            .map_with(move |_, e| name_at(c, e.span()))
             .labelled("a name")
             .boxed()
     }
@@ -233,7 +279,7 @@ impl<'s> Grammar<'s> {
     fn filename(&self) -> P<'s, Name> {
         let c = self.c;
         one_of([T::Name, T::Filename])
-            .map_with(move |_, e| Grammar { c }.name_at(e.span()))
+            .map_with(move |_, e| name_at(c, e.span()))
             .labelled("a file name")
             .boxed()
     }
@@ -321,6 +367,12 @@ impl<'s> Grammar<'s> {
 
     /// A surface if one starts here: a name, `cursurf` or a component.
     fn optional_surface(&self) -> P<'s, Option<Surface>> {
+        self.optional_surface
+            .get_or_init(|| self.build_optional_surface())
+            .clone()
+    }
+
+    fn build_optional_surface(&self) -> P<'s, Option<Surface>> {
         let c = self.c;
         let components = Rc::new(self.surface_components());
         custom(move |inp: &mut Input<'s, '_>| {
@@ -328,7 +380,7 @@ impl<'s> Grammar<'s> {
             let base = match inp.peek() {
                 Some(T::Name) => {
                     inp.skip();
-                    SurfaceBase::Named(Grammar { c }.name_at(SimpleSpan::from(start..start + 1)))
+                    SurfaceBase::Named(name_at(c, SimpleSpan::from(start..start + 1)))
                 }
                 Some(T::KwCursurf) => {
                     inp.skip();
@@ -689,26 +741,35 @@ impl<'s> Grammar<'s> {
         signature: Signature,
         make: fn(&mut Args) -> Primitive,
     ) -> P<'s, ObjectKind> {
+        let c = self.c;
         let keyword = keyword(signature.keyword);
         let surface = self.optional_surface();
-        let args = self.args();
+        let paren = self.paren.clone();
+        // The arguments are read into the same vector object after object,
+        // instead of a new one each time.
+        let room = Cell::new(Vec::with_capacity(TYPICAL_LONGEST_RUN));
         // One step instead of a chain of combinators: in a scene of many
         // small objects, the chain's own calls cost as much as the reading.
         custom(move |inp: &mut Input<'s, '_>| {
             let start = here(inp);
             inp.parse(&keyword)?;
             let surface = inp.parse(&surface)?;
-            let args = inp.parse(&args)?;
+            let mut args = room.take();
+            read_arguments(c, &paren, inp, usize::MAX, &mut args)?;
             let written = SimpleSpan::from(start..here(inp));
             Ok(match signature.mismatch(args.len()) {
                 Some(message) => {
                     inp.emit(Rich::custom(written, message));
+                    args.clear();
+                    room.set(args);
                     ObjectKind::Invalid { surface }
                 }
-                None => ObjectKind::Primitive {
-                    surface,
-                    primitive: make(&mut Args(args.into_iter())),
-                },
+                None => {
+                    let mut args = Args::new(args);
+                    let primitive = make(&mut args);
+                    room.set(args.into_room());
+                    ObjectKind::Primitive { surface, primitive }
+                }
             })
         })
         .boxed()

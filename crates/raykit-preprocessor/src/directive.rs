@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use raykit_diagnostics::Diagnostic;
 use raykit_lexer::{lex, TokenKind};
-use raykit_span::{FileId, Span};
+use raykit_span::{FileId, SourceText, Span};
 
 use crate::expand::Mode;
 use crate::files::{Lexeme, Lookup};
@@ -35,7 +35,7 @@ enum GroupState {
 /// A directive line, read as C tokens.
 pub(crate) struct Line {
     pub file: FileId,
-    pub text: Arc<str>,
+    pub text: SourceText,
     /// The whole line, `#` included.
     pub span: Span,
     /// The tokens after `#`; the first is the directive's name.

@@ -3,11 +3,10 @@
 
 use std::io;
 use std::path::{Component, Path, PathBuf};
-use std::sync::Arc;
 
 use raykit_diagnostics::Diagnostic;
 use raykit_lexer::{lex, TokenKind};
-use raykit_span::{FileId, SourceFile, Span};
+use raykit_span::{FileId, SourceFile, SourceText, Span};
 
 use crate::directive::Conditional;
 use crate::expand::Item;
@@ -20,7 +19,7 @@ const BATCH: usize = 128;
 /// A file being read.
 pub(crate) struct FileFrame {
     pub file: FileId,
-    pub text: Arc<str>,
+    pub text: SourceText,
     /// Where the next batch starts lexing.
     pub lexed_to: u32,
     pub at_line_start: bool,
@@ -38,7 +37,7 @@ pub(crate) struct FileFrame {
 }
 
 impl FileFrame {
-    pub fn new(file: FileId, text: Arc<str>, include: Option<usize>) -> Self {
+    pub fn new(file: FileId, text: SourceText, include: Option<usize>) -> Self {
         FileFrame {
             file,
             text,

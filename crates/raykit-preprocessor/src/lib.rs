@@ -35,7 +35,7 @@ use std::sync::Arc;
 
 use raykit_diagnostics::Diagnostic;
 pub use raykit_lexer::TokenKind;
-use raykit_span::{FileId, SourceDb, SourceFile, Span};
+use raykit_span::{FileId, SourceDb, SourceFile, SourceText, Span};
 use rustc_hash::FxHashMap;
 
 use expand::{Context, Item, Mode};
@@ -727,7 +727,7 @@ impl<'a> Preprocessor<'a> {
 
     fn push_frame(&mut self, file: FileId, include: Option<usize>) {
         debug_assert!(self.batch_pos == self.batch.len());
-        let text: Arc<str> = Arc::clone(&self.db.get(file).text);
+        let text: SourceText = Arc::clone(&self.db.get(file).text);
         self.frames.push(FileFrame::new(file, text, include));
     }
 }

@@ -152,7 +152,8 @@ pub fn prepare_texture(
             .attributes
     };
     let colormap = |name: &str| resources.colormap(name, texture.span);
-    let optional_colormap = |name: &Option<Box<str>>| name.as_deref().map(colormap).transpose();
+    let optional_colormap =
+        |name: &Option<raykit_scene::SmolStr>| name.as_deref().map(colormap).transpose();
     let octaves = |octaves: i32| octaves.clamp(0, 32);
     let pattern = match &texture.kind {
         TextureKind::Checker { surface: id } => Pattern::Checker(surface(*id)),

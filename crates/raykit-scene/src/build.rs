@@ -38,7 +38,7 @@ impl Builder {
     pub(crate) fn new(options: &BuildOptions) -> Self {
         Builder {
             defaults: Defaults::of(options.convention),
-            scope: Scope::default(),
+            scope: Scope::new(options.record_every_use),
             diagnostics: Vec::new(),
             scene: Scene::new(options),
             max_nesting: options.max_nesting.min(crate::objects::MAX_NESTING),

@@ -16,7 +16,7 @@
 //! `linear` compares as `LinearTime` does ([`linear`]).
 
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::ast::{self, BinaryOp, ExprKind, UnaryOp};
+use raykit_parser::ast::{self, BinaryOp, ExprKind, SmolStr, UnaryOp};
 use raykit_span::Span;
 
 use crate::names;
@@ -42,7 +42,7 @@ pub struct VarId(pub u32);
 /// `define NAME value`.
 #[derive(Clone, PartialEq, Debug)]
 pub struct Variable {
-    pub name: Box<str>,
+    pub name: SmolStr,
     /// The name where it is defined.
     pub span: Span,
     /// The whole `define` item.

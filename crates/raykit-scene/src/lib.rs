@@ -82,6 +82,7 @@ pub use atmosphere::{Atmosphere, Effect, EffectKind};
 pub use camera::{Camera, View};
 pub use convention::{Convention, Defaults, VfovRule};
 pub use eval::{AnimExprId, AnimValue, ExprArena, TimeEnv, VarId, Variable};
+pub use raykit_parser::ast::SmolStr;
 
 /// What [`Scene::evaluate`] found.
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -109,6 +110,11 @@ pub struct BuildOptions {
     /// with an error. At most [`objects::MAX_NESTING`], which consumers
     /// rely on when they recurse over the tree.
     pub max_nesting: u32,
+    /// Record every use of a name with its span, for going to definitions,
+    /// finding references and renaming. Without it a use that found its
+    /// surface or object is only counted on the definition, and a check of
+    /// a large scene does not hold a record for each of its objects.
+    pub record_every_use: bool,
 }
 
 impl Default for BuildOptions {
@@ -117,6 +123,7 @@ impl Default for BuildOptions {
             frame: 0,
             convention: Convention::default(),
             max_nesting: objects::MAX_NESTING,
+            record_every_use: true,
         }
     }
 }

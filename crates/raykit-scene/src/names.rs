@@ -12,7 +12,7 @@
 //! rename) and the linter (unused names).
 
 use raykit_diagnostics::{Diagnostic, Edit, Fix};
-use raykit_parser::ast;
+use raykit_parser::ast::{self, SmolStr};
 use raykit_span::{FileId, Span};
 use rustc_hash::FxHashMap;
 
@@ -60,12 +60,14 @@ pub struct DefinitionId(pub u32);
 
 #[derive(Clone, PartialEq, Debug)]
 pub struct Definition {
-    pub name: Box<str>,
+    pub name: SmolStr,
     /// The name where it is defined.
     pub span: Span,
     /// The whole defining item (`surface red diffuse 1 0 0`).
     pub item: Span,
     pub target: Target,
+    /// How many uses refer to it, recorded in `references` or not.
+    pub uses: u32,
 }
 
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -80,6 +82,9 @@ pub struct Reference {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct NameIndex {
     pub definitions: Vec<Definition>,
+    /// Every use, unless the scene was built without
+    /// [`crate::BuildOptions::record_every_use`]: then only the uses of
+    /// variables and the uses that found no definition.
     pub references: Vec<Reference>,
 }
 
@@ -103,16 +108,10 @@ impl NameIndex {
 
     /// Definitions that nothing refers to, in file order.
     pub fn unused(&self) -> impl Iterator<Item = (DefinitionId, &Definition)> + '_ {
-        let mut used = vec![false; self.definitions.len()];
-        for reference in &self.references {
-            if let Some(id) = reference.definition {
-                used[id.0 as usize] = true;
-            }
-        }
         self.definitions
             .iter()
             .enumerate()
-            .filter(move |(i, _)| !used[*i])
+            .filter(|(_, definition)| definition.uses == 0)
             .map(|(i, definition)| (DefinitionId(i as u32), definition))
     }
 
@@ -138,7 +137,7 @@ impl NameIndex {
 /// whether a definition comes later.
 struct Unresolved {
     kind: NameKind,
-    name: Box<str>,
+    name: SmolStr,
     span: Span,
     /// How many definitions existed when the name was used: the ones a
     /// fix may suggest.
@@ -146,15 +145,24 @@ struct Unresolved {
 }
 
 /// The names in force while the file is read.
-#[derive(Default)]
 pub(crate) struct Scope {
     pub index: NameIndex,
-    current: [FxHashMap<Box<str>, DefinitionId>; 3],
+    current: [FxHashMap<SmolStr, DefinitionId>; 3],
     unresolved: Vec<Unresolved>,
+    record_every_use: bool,
 }
 
 impl Scope {
-    fn table(&self, kind: NameKind) -> &FxHashMap<Box<str>, DefinitionId> {
+    pub fn new(record_every_use: bool) -> Self {
+        Scope {
+            index: NameIndex::default(),
+            current: Default::default(),
+            unresolved: Vec::new(),
+            record_every_use,
+        }
+    }
+
+    fn table(&self, kind: NameKind) -> &FxHashMap<SmolStr, DefinitionId> {
         &self.current[kind as usize]
     }
 
@@ -166,6 +174,7 @@ impl Scope {
             span: name.span,
             item,
             target,
+            uses: 0,
         });
         self.current[target.kind() as usize].insert(name.text.clone(), id)
     }
@@ -173,13 +182,19 @@ impl Scope {
     /// Records a use and returns what it refers to.
     pub fn lookup(&mut self, kind: NameKind, name: &ast::Name) -> Option<Target> {
         let definition = self.table(kind).get(&*name.text).copied();
-        self.index.references.push(Reference {
-            kind,
-            span: name.span,
-            definition,
-        });
+        if self.record_every_use || definition.is_none() || kind == NameKind::Variable {
+            self.index.references.push(Reference {
+                kind,
+                span: name.span,
+                definition,
+            });
+        }
         match definition {
-            Some(id) => Some(self.index.definition(id).target),
+            Some(id) => {
+                let definition = &mut self.index.definitions[id.0 as usize];
+                definition.uses += 1;
+                Some(definition.target)
+            }
             None => {
                 self.unresolved.push(Unresolved {
                     kind,

@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 
 use glam::{DAffine3, DVec2, DVec3};
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::ast::{self, ItemKind, ObjectKind};
+use raykit_parser::ast::{self, ItemKind, ObjectKind, SmolStr};
 use raykit_span::Span;
 use rustc_hash::FxHashMap;
 
@@ -134,7 +134,7 @@ pub enum Primitive {
         elements: Box<[BlobElement]>,
     },
     Heightfield {
-        file: Box<str>,
+        file: SmolStr,
     },
 }
 
@@ -242,7 +242,7 @@ pub struct Node {
 /// `name NAME Instance`.
 #[derive(Clone, PartialEq, Debug)]
 pub struct NamedObject {
-    pub name: Box<str>,
+    pub name: SmolStr,
     pub name_span: Span,
     pub span: Span,
     /// `None` when the object could not be read (its name still resolves).

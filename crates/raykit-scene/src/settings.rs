@@ -15,7 +15,7 @@
 
 use glam::DVec3;
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::ast::{self, FilterKind, ItemKind};
+use raykit_parser::ast::{self, FilterKind, ItemKind, SmolStr};
 use raykit_span::Span;
 
 use crate::build::Builder;
@@ -49,7 +49,7 @@ pub struct Report {
     pub quiet: bool,
     /// How many scanlines between progress reports.
     pub lines: i32,
-    pub file: Option<Box<str>>,
+    pub file: Option<SmolStr>,
 }
 
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -67,7 +67,7 @@ pub struct RenderSettings {
     /// left, right, bottom, top, as fractions of the window.
     pub crop: Setting<[f64; 4]>,
     pub background: Setting<DVec3>,
-    pub outfile: Setting<Option<Box<str>>>,
+    pub outfile: Setting<Option<SmolStr>>,
     pub report: Setting<Report>,
     pub max_depth: Setting<i32>,
     /// The square root of the samples per pixel.

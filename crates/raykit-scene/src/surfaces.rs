@@ -17,7 +17,7 @@
 
 use glam::DVec3;
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::ast::{self, SurfaceBase, SurfaceComponentKind};
+use raykit_parser::ast::{self, SmolStr, SurfaceBase, SurfaceComponentKind};
 use raykit_span::Span;
 
 use crate::build::Builder;
@@ -101,7 +101,7 @@ pub enum SurfaceOrigin {
 #[derive(Clone, PartialEq, Debug)]
 pub struct Surface {
     /// `None` for a surface written in place.
-    pub name: Option<Box<str>>,
+    pub name: Option<SmolStr>,
     pub origin: SurfaceOrigin,
     pub attributes: SurfaceAttributes,
     /// Where each attribute was written, by this surface or the one it

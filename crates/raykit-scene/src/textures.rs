@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use raykit_parser::ast::{
-    self, Component, ImageOptionKind, MappingKind, TextureKind as AstTexture,
+    self, Component, ImageOptionKind, MappingKind, SmolStr, TextureKind as AstTexture,
 };
 use raykit_span::Span;
 
@@ -28,7 +28,7 @@ impl Mapping {
 
 #[derive(Clone, PartialEq, Debug)]
 pub struct ImageTexture {
-    pub file: Box<str>,
+    pub file: SmolStr,
     /// The components the image changes, as written (none: rayshade's
     /// choice, the surface's colours).
     pub components: Vec<Component>,
@@ -57,7 +57,7 @@ pub enum TextureKind {
         scale: f64,
     },
     Marble {
-        colormap: Option<Box<str>>,
+        colormap: Option<SmolStr>,
     },
     Fbm {
         offset: f64,
@@ -66,7 +66,7 @@ pub enum TextureKind {
         lambda: f64,
         octaves: i32,
         threshold: f64,
-        colormap: Option<Box<str>>,
+        colormap: Option<SmolStr>,
     },
     FbmBump {
         offset: f64,
@@ -113,7 +113,7 @@ pub enum TextureKind {
         offset: f64,
     },
     Mount {
-        colormap: Box<str>,
+        colormap: SmolStr,
         turbulence: f64,
         slope: f64,
     },

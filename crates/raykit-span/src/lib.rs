@@ -80,6 +80,12 @@ pub struct InvalidByte {
     pub byte: u8,
 }
 
+/// A file's text, shared by the stages that read it. A `String` in an
+/// `Arc` rather than an `Arc<str>`: making an `Arc<str>` of the text just
+/// read copies all of it, and a scene's text is the largest thing raykit
+/// reads (3.2 MB of new pages for the sphere benchmark scene).
+pub type SourceText = Arc<String>;
+
 /// One loaded file. Its text is always valid UTF-8 with the same byte
 /// offsets as the bytes on disk: each invalid byte is replaced by one `?`
 /// and remembered in `invalid_bytes`, so spans stay exact and the original
@@ -88,7 +94,7 @@ pub struct InvalidByte {
 pub struct SourceFile {
     pub name: String,
     pub path: Option<PathBuf>,
-    pub text: Arc<str>,
+    pub text: SourceText,
     pub invalid_bytes: Vec<InvalidByte>,
     /// Built on first use: most files of a large check never need it.
     lines: OnceLock<LineIndex>,
@@ -98,12 +104,12 @@ impl SourceFile {
     pub fn from_text(
         name: impl Into<String>,
         path: Option<PathBuf>,
-        text: impl Into<Arc<str>>,
+        text: impl Into<String>,
     ) -> Self {
         SourceFile {
             name: name.into(),
             path,
-            text: text.into(),
+            text: Arc::new(text.into()),
             invalid_bytes: Vec::new(),
             lines: OnceLock::new(),
         }
