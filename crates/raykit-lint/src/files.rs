@@ -32,7 +32,7 @@ pub(crate) fn check(cx: &mut Context<'_>) {
         if let NodeKind::Primitive(Primitive::Heightfield { file }) = &node.kind {
             wanted.push(("heightfield", file, node.span));
         }
-        for texture in &node.textures {
+        for texture in node.textures() {
             match &texture.kind {
                 TextureKind::Image(image) => wanted.push(("image", &image.file, texture.span)),
                 TextureKind::Marble {

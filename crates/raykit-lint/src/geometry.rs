@@ -39,10 +39,10 @@ pub(crate) fn check(cx: &mut Context<'_>) {
             }
             NodeKind::Instance(_) => {}
         }
-        if let Some(transform) = &node.transform {
+        if let Some(transform) = node.transform() {
             singular_transform(cx, transform);
         }
-        for texture in &node.textures {
+        for texture in node.textures() {
             if let Some(transform) = &texture.transform {
                 singular_transform(cx, transform);
             }

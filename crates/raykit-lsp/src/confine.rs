@@ -156,7 +156,7 @@ fn data_files(scene: &Scene) -> Vec<(&'static str, &str)> {
         if let NodeKind::Primitive(Primitive::Heightfield { file }) = &node.kind {
             files.push(("heightfield", &**file));
         }
-        for texture in &node.textures {
+        for texture in node.textures() {
             match &texture.kind {
                 TextureKind::Image(image) => files.push(("image", &*image.file)),
                 TextureKind::Marble {

@@ -175,6 +175,12 @@ fn read_in_batches(
 /// What the parse knows across batches.
 struct Reader {
     open: RefCell<Vec<OpenAggregate>>,
+    /// The kinds of a batch's tokens, the parser's input. Kept from batch
+    /// to batch: a new vector each time would be a fresh page each time,
+    /// and the allocator gives an empty page back to the system at once
+    /// (see raykit-cli's `memory.rs`), so every batch would touch new
+    /// memory (2 MiB under transparent huge pages) for its 64 KiB.
+    kinds: Vec<TokenKind>,
     diagnostics: Vec<Diagnostic>,
     end_of_input: Span,
     /// Where the last token read is seen.
@@ -186,6 +192,7 @@ impl Reader {
         let end = db.get(root).text.len() as u32;
         Reader {
             open: RefCell::default(),
+            kinds: Vec::new(),
             diagnostics: Vec::new(),
             end_of_input: Span::new(root, end, end),
             last_site: None,
@@ -202,7 +209,9 @@ impl Reader {
         last: bool,
         hand_over: &mut dyn FnMut(Piece),
     ) -> usize {
-        let kinds: Vec<TokenKind> = tokens.iter().map(|t| t.kind).collect();
+        let kinds = &mut self.kinds;
+        kinds.clear();
+        kinds.extend(tokens.iter().map(|t| t.kind));
         let context = TokenContext {
             tokens,
             pre,
@@ -215,13 +224,13 @@ impl Reader {
         };
         let table = std::rc::Rc::new(items::table(&context));
         if !last {
-            match last_safe_stop(&kinds, &table) {
+            match last_safe_stop(kinds, &table) {
                 Some(stop) => context.stop.set(stop),
                 None => return 0,
             }
         }
         let (read, errors) = items::pieces(&context, table)
-            .parse(&kinds)
+            .parse(kinds)
             .into_output_errors();
         self.diagnostics
             .extend(errors.iter().map(|e| errors::to_diagnostic(&context, e)));

@@ -323,6 +323,18 @@ impl<'a> TokenSource<'a> {
     /// [`TokenSource::pending`] or the input ends; false once every token
     /// has been made.
     pub fn fill(&mut self, count: usize) -> bool {
+        // Room for all of them at once: a vector that grows by doubling
+        // writes each size into fresh memory and may end with twice the
+        // room it needs. No more than a token per two bytes of the root,
+        // as `preprocess` reserves, when `count` is "all".
+        let tokens = &mut self.preprocessor.out.tokens;
+        let root_bytes = self
+            .preprocessor
+            .db
+            .get(self.preprocessor.out.root)
+            .text
+            .len();
+        tokens.reserve(count.min(root_bytes / 2).saturating_sub(tokens.len()));
         self.running = self.running && self.preprocessor.run_until(count);
         self.running
     }

@@ -552,11 +552,11 @@ impl Lowering<'_> {
     /// The context inside node `id`.
     fn enter(&mut self, id: NodeId, outer: &Context) -> Context {
         let node = self.scene.node(id);
-        let world_from_node = match &node.transform {
+        let world_from_node = match node.transform() {
             Some(transform) => outer.world_from_node * transform.matrix,
             None => outer.world_from_node,
         };
-        let moving = match (&node.transform, &outer.moving) {
+        let moving = match (node.transform(), &outer.moving) {
             (Some(transform), outer_moving) if transform.varies() && !self.moments.is_empty() => {
                 let mut stack = Vec::new();
                 Some(
@@ -578,7 +578,7 @@ impl Lowering<'_> {
             (_, outer_moving) => outer_moving.clone(),
         };
         let mut textures = outer.textures.clone();
-        for texture in node.textures.iter() {
+        for texture in node.textures() {
             match prepare_texture(texture, self.scene, self.resources, world_from_node) {
                 Ok(prepared) => textures.push(prepared),
                 Err(diagnostic) => self.diagnostics.push(*diagnostic),

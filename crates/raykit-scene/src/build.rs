@@ -12,7 +12,7 @@ use crate::eval::{
     Variable,
 };
 use crate::names::{NameKind, Scope, Target};
-use crate::objects::Block;
+use crate::objects::{Block, NodeId};
 use crate::surfaces::Attribute;
 use crate::{BuildOptions, Scene, SceneBuild};
 
@@ -24,6 +24,10 @@ pub(crate) struct Builder {
     pub max_nesting: u32,
     /// The world, then the aggregates open inside it, innermost last.
     pub blocks: Vec<Block>,
+    /// The children of every open block, the innermost block's last. One
+    /// vector for all, kept from aggregate to aggregate, instead of one a
+    /// block that grows by doubling: each size would be fresh memory.
+    pub children: Vec<NodeId>,
     /// How deep the reader is inside an aggregate left out for nesting
     /// too deep; 0 when it is not.
     pub left_out: usize,
@@ -43,6 +47,7 @@ impl Builder {
             scene: Scene::new(options),
             max_nesting: options.max_nesting.min(crate::objects::MAX_NESTING),
             blocks: vec![Block::world()],
+            children: Vec::new(),
             left_out: 0,
             top_level: None,
             ops: Vec::new(),
@@ -269,12 +274,13 @@ impl Builder {
         let stack = &mut self.stack;
         let transforms = nodes
             .iter_mut()
-            .flat_map(|node| {
-                let textures = node
+            .filter_map(|node| node.decorations.as_deref_mut())
+            .flat_map(|decorations| {
+                let textures = decorations
                     .textures
                     .iter_mut()
                     .filter_map(|t| t.transform.as_deref_mut());
-                node.transform.as_deref_mut().into_iter().chain(textures)
+                decorations.transform.as_mut().into_iter().chain(textures)
             })
             .chain(camera.eye_transform.as_deref_mut());
         for transform in transforms {

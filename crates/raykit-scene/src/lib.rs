@@ -93,8 +93,9 @@ pub struct Evaluated {
 pub use lights::{Light, LightKind};
 pub use names::{Definition, DefinitionId, NameIndex, NameKind, Reference, Target};
 pub use objects::{
-    Aggregate, AggregateKind, BoxCorners, ConeShape, CylinderShape, DiscShape, NamedObject, Node,
-    NodeId, NodeKind, ObjectId, PlaneShape, Primitive, PrimitiveInstance, TorusShape,
+    Aggregate, AggregateKind, BoxCorners, ConeShape, CylinderShape, Decorations, DiscShape,
+    NamedObject, Node, NodeId, NodeKind, ObjectId, PlaneShape, Primitive, PrimitiveInstance,
+    TorusShape,
 };
 pub use settings::{Animation, Print, RenderSettings, Setting};
 pub use surfaces::{Attribute, Surface, SurfaceAttributes, SurfaceId, SurfaceOrigin};
@@ -216,13 +217,15 @@ impl SceneBuilder {
     }
 
     /// Makes room for the objects of a scene of `bytes` bytes of text, at
-    /// one per 16 bytes (`sphere 1 0 0 0` and its newline take 15). The
-    /// pieces come one at a time, so the nodes cannot be counted first,
-    /// and a vector that grows by copying holds both copies at once; room
-    /// that is never written takes no memory. Room the system will not
-    /// give is not taken: the vector then grows as it must.
+    /// one per 16 bytes (`sphere 1 0 0 0` and its newline take 15), as
+    /// nodes and as children of their aggregates. The pieces come one at
+    /// a time, so the objects cannot be counted first, and a vector that
+    /// grows by copying holds both copies at once; room that is never
+    /// written takes no memory. Room the system will not give is not
+    /// taken: the vectors then grow as they must.
     pub fn make_room_for(&mut self, bytes: usize) {
         let _ = self.builder.scene.nodes.try_reserve(bytes / 16);
+        let _ = self.builder.children.try_reserve(bytes / 16);
     }
 
     /// Reads the next piece, in file order.

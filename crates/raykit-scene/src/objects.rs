@@ -231,12 +231,34 @@ pub struct Node {
     /// block's `applysurf` surface (see [`crate::surfaces`] for which one
     /// a primitive is finally drawn with).
     pub surface: Option<SurfaceId>,
-    pub transform: Option<Box<Transform>>,
-    pub textures: Box<[Texture]>,
+    /// What is written after the object. Most objects have nothing, and a
+    /// scene is mostly nodes: in a box of their own, the two make a node
+    /// 72 bytes instead of 88.
+    pub decorations: Option<Box<Decorations>>,
     /// The number of nodes on the longest path down from here.
     pub depth: u32,
     /// The object, from its keyword to its last argument or `end`.
     pub span: Span,
+}
+
+/// The transformations and textures written after an object; one or the
+/// other may be missing, not both.
+#[derive(Clone, PartialEq, Debug)]
+pub struct Decorations {
+    pub transform: Option<Transform>,
+    pub textures: Box<[Texture]>,
+}
+
+impl Node {
+    pub fn transform(&self) -> Option<&Transform> {
+        self.decorations.as_ref()?.transform.as_ref()
+    }
+
+    pub fn textures(&self) -> &[Texture] {
+        self.decorations
+            .as_ref()
+            .map_or(&[], |decorations| &decorations.textures)
+    }
 }
 
 /// `name NAME Instance`.
@@ -366,7 +388,7 @@ impl Scene {
                 continue;
             };
             let node = self.node(id);
-            let (matrix, animated) = match &node.transform {
+            let (matrix, animated) = match node.transform() {
                 Some(transform) => (outer * transform.matrix, animated || transform.varies()),
                 None => (outer, animated),
             };
@@ -401,7 +423,8 @@ impl Scene {
 pub(crate) struct Block {
     /// The `applysurf` surface, for the objects that follow in this block.
     applied: Option<SurfaceId>,
-    children: Vec<NodeId>,
+    /// Where this block's children start in [`Builder::children`].
+    first_child: usize,
     /// The aggregate whose `end` closes this block; `None` for the world.
     opened_by: Option<Opening>,
 }
@@ -410,7 +433,7 @@ impl Block {
     pub(crate) fn world() -> Self {
         Block {
             applied: None,
-            children: Vec::new(),
+            first_child: 0,
             opened_by: None,
         }
     }
@@ -542,7 +565,7 @@ impl Builder {
         let kind = self.aggregate_kind(kind);
         self.blocks.push(Block {
             applied: None,
-            children: Vec::new(),
+            first_child: self.children.len(),
             opened_by: Some(Opening {
                 kind,
                 keyword,
@@ -566,13 +589,14 @@ impl Builder {
             return;
         }
         let Some(Block {
-            children,
+            first_child,
             opened_by: Some(opening),
             ..
         }) = self.blocks.pop_if(|block| block.opened_by.is_some())
         else {
             return;
         };
+        let children = self.children.split_off(first_child);
         if self.blocks.len() == 1 {
             self.top_level_item(opening.start, item);
         }
@@ -593,7 +617,7 @@ impl Builder {
 
     /// Every aggregate is closed: the world is complete.
     pub(crate) fn world(&mut self) -> NodeId {
-        let children = std::mem::take(&mut self.innermost().children);
+        let children = std::mem::take(&mut self.children);
         let span = match self.top_level {
             Some((first, last)) => first.join(last),
             None => Span::default(),
@@ -622,8 +646,7 @@ impl Builder {
                 children: children.into_boxed_slice(),
             }),
             surface: None,
-            transform: None,
-            textures: Box::default(),
+            decorations: None,
             depth,
             span,
         })
@@ -751,11 +774,16 @@ impl Builder {
             self.too_deep(end.keyword);
             return None;
         }
+        let decorations = (transform.is_some() || !textures.is_empty()).then(|| {
+            Box::new(Decorations {
+                transform: transform.map(|transform| *transform),
+                textures,
+            })
+        });
         Some(self.add_node(Node {
             kind,
             surface,
-            transform,
-            textures,
+            decorations,
             depth,
             span: end.object,
         }))
@@ -765,7 +793,7 @@ impl Builder {
     /// its name.
     fn place(&mut self, node: Option<NodeId>, naming: Option<Naming<'_>>, span: Span) {
         let Some(naming) = naming else {
-            self.innermost().children.extend(node);
+            self.children.extend(node);
             return;
         };
         let id = ObjectId(self.scene.objects.len() as u32);

@@ -423,7 +423,7 @@ fn animated_defines_are_evaluated_at_the_frame_and_kept_for_later() {
     assert_eq!(scene.animation.time, 15.0);
     assert_eq!(scene.variables[0].value.value, 720.0);
     assert!(scene.variables[0].value.varies());
-    let transform = scene.nodes[0].transform.as_ref().unwrap();
+    let transform = scene.nodes[0].transform().unwrap();
     assert!(transform.varies());
     assert_eq!(transform.steps[0].values()[3].value, 720.0);
     // Re-evaluated at another moment, as motion blur needs.
@@ -557,7 +557,8 @@ fn a_hundred_thousand_triangles_build_compactly() {
         "the triangles share one surface"
     );
     // A large scene is mostly nodes of one kind: every kind larger than a
-    // sphere is boxed, so that a node takes 88 bytes, not 128.
-    assert_eq!(std::mem::size_of::<Node>(), 88);
+    // sphere is boxed, and so are the transformations and textures
+    // written after an object, so that a node takes 72 bytes, not 128.
+    assert_eq!(std::mem::size_of::<Node>(), 72);
     assert_eq!(std::mem::size_of::<Reference>(), 24);
 }

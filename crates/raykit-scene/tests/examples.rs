@@ -121,7 +121,7 @@ fn balls() {
     let mut textured = Vec::new();
     scene.for_each_primitive_instance(|p| {
         let node = scene.node(p.node);
-        if let Some(texture) = node.textures.first() {
+        if let Some(texture) = node.textures().first() {
             textured.push((
                 texture.kind.clone(),
                 texture.transform.as_ref().unwrap().matrix,
@@ -229,7 +229,7 @@ fn coin_is_animated() {
         .iter()
         .find(|n| matches!(n.kind, NodeKind::Instance(_)))
         .unwrap();
-    let transform = instance.transform.as_ref().unwrap();
+    let transform = instance.transform().unwrap();
     let at_close = transform.matrix_at(&scene.exprs, &env, &mut Vec::new());
     let ground = 2.0 - 4.0 * 16.0 / 30.0;
     assert!(close(
@@ -446,7 +446,7 @@ fn blob_and_planet() {
     let scene = &planet.scene;
     assert_eq!(scene.lights[0].intensity, DVec3::new(1.0, 0.9, 0.8));
     let sphere = &scene.nodes[0];
-    let texture = &sphere.textures[0];
+    let texture = &sphere.textures()[0];
     assert_eq!(
         texture.kind,
         TextureKind::Fbm {
@@ -485,7 +485,7 @@ fn ashtray_instances_its_indentations_four_times() {
         .rev()
         .find(|n| matches!(n.kind, NodeKind::Instance(_)))
         .unwrap();
-    let TextureKind::Image(image) = &ashtray.textures[0].kind else {
+    let TextureKind::Image(image) = &ashtray.textures()[0].kind else {
         panic!("an image texture");
     };
     assert_eq!(&*image.file, "/usr/u/utah/img/mandrill.rle");
