@@ -66,6 +66,7 @@ impl<'a> TokenContext<'a> {
     }
 
     pub fn number(&self, index: usize) -> f64 {
-        crate::number::value(self.text(index))
+        let span = self.tokens[index].span;
+        crate::number::value(&self.db.get(span.file).text.as_bytes()[span.range()])
     }
 }

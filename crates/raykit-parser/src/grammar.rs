@@ -179,9 +179,50 @@ pub(crate) struct Grammar<'s> {
     /// table, which is built for every batch; one per run made that
     /// 38,000 allocations.
     paren: P<'s, Expr>,
-    /// Built once and shared by every object, for the same reason: its
-    /// components hold runs of arguments of their own.
-    optional_surface: OnceCell<P<'s, Option<Surface>>>,
+    /// The surface components' parsers: built once and shared by every
+    /// object, for the same reason, as they hold runs of arguments.
+    components: OnceCell<Rc<Components<'s>>>,
+}
+
+type Components<'s> = KeywordTable<'s, Option<SurfaceComponentKind>>;
+
+/// A surface if one starts here: a name, `cursurf` or a component.
+fn read_optional_surface<'s>(
+    c: &'s TokenContext<'s>,
+    components: &Components<'s>,
+    inp: &mut Input<'s, '_>,
+) -> Result<Option<Surface>, Rich<'s, T>> {
+    let start = here(inp);
+    let base = match inp.peek() {
+        Some(T::Name) => {
+            inp.skip();
+            SurfaceBase::Named(name_at(c, SimpleSpan::from(start..start + 1)))
+        }
+        Some(T::KwCursurf) => {
+            inp.skip();
+            SurfaceBase::Cursurf(c.site(start))
+        }
+        Some(kind) if components.get(kind).is_some() => SurfaceBase::Inline,
+        _ => return Ok(None),
+    };
+    let mut found = Vec::new();
+    while let Some(parser) = inp.peek().and_then(|kind| components.get(kind)) {
+        let at = here(inp);
+        // A component with the wrong count has been reported; the
+        // surface goes on with the components that were read.
+        if let Some(kind) = inp.parse(parser)? {
+            found.push(SurfaceComponent {
+                kind,
+                keyword: c.site(at),
+                span: c.span(SimpleSpan::from(at..here(inp))),
+            });
+        }
+    }
+    Ok(Some(Surface {
+        base,
+        components: found.into_boxed_slice(),
+        span: c.span(SimpleSpan::from(start..here(inp))),
+    }))
 }
 
 /// The name written at `at`.
@@ -197,7 +238,7 @@ impl<'s> Grammar<'s> {
         Grammar {
             c,
             paren: paren_argument(c).boxed(),
-            optional_surface: OnceCell::new(),
+            components: OnceCell::new(),
         }
     }
 
@@ -284,8 +325,15 @@ impl<'s> Grammar<'s> {
             .boxed()
     }
 
+    fn components(&self) -> Rc<Components<'s>> {
+        Rc::clone(
+            self.components
+                .get_or_init(|| Rc::new(self.surface_components())),
+        )
+    }
+
     /// Each surface component's parser, by keyword.
-    fn surface_components(&self) -> KeywordTable<'s, Option<SurfaceComponentKind>> {
+    fn surface_components(&self) -> Components<'s> {
         let color = |kw: &'static str, make: fn(Color) -> SurfaceComponentKind| {
             self.bounded(exactly(kw, COLOR, 3), 3)
                 .map(move |args| args.map(|mut a| make(a.vector())))
@@ -365,50 +413,11 @@ impl<'s> Grammar<'s> {
         ])
     }
 
-    /// A surface if one starts here: a name, `cursurf` or a component.
+    /// A surface if one starts here (see [`read_optional_surface`]).
     fn optional_surface(&self) -> P<'s, Option<Surface>> {
-        self.optional_surface
-            .get_or_init(|| self.build_optional_surface())
-            .clone()
-    }
-
-    fn build_optional_surface(&self) -> P<'s, Option<Surface>> {
         let c = self.c;
-        let components = Rc::new(self.surface_components());
-        custom(move |inp: &mut Input<'s, '_>| {
-            let start = here(inp);
-            let base = match inp.peek() {
-                Some(T::Name) => {
-                    inp.skip();
-                    SurfaceBase::Named(name_at(c, SimpleSpan::from(start..start + 1)))
-                }
-                Some(T::KwCursurf) => {
-                    inp.skip();
-                    SurfaceBase::Cursurf(c.site(start))
-                }
-                Some(kind) if components.get(kind).is_some() => SurfaceBase::Inline,
-                _ => return Ok(None),
-            };
-            let mut found = Vec::new();
-            while let Some(parser) = inp.peek().and_then(|kind| components.get(kind)) {
-                let at = here(inp);
-                // A component with the wrong count has been reported; the
-                // surface goes on with the components that were read.
-                if let Some(kind) = inp.parse(parser)? {
-                    found.push(SurfaceComponent {
-                        kind,
-                        keyword: c.site(at),
-                        span: c.span(SimpleSpan::from(at..here(inp))),
-                    });
-                }
-            }
-            Ok(Some(Surface {
-                base,
-                components: found.into_boxed_slice(),
-                span: c.span(SimpleSpan::from(start..here(inp))),
-            }))
-        })
-        .boxed()
+        let components = self.components();
+        custom(move |inp: &mut Input<'s, '_>| read_optional_surface(c, &components, inp)).boxed()
     }
 
     fn surface(&self) -> P<'s, Surface> {
@@ -742,8 +751,7 @@ impl<'s> Grammar<'s> {
         make: fn(&mut Args) -> Primitive,
     ) -> P<'s, ObjectKind> {
         let c = self.c;
-        let keyword = keyword(signature.keyword);
-        let surface = self.optional_surface();
+        let components = self.components();
         let paren = self.paren.clone();
         // The arguments are read into the same vector object after object,
         // instead of a new one each time.
@@ -752,8 +760,9 @@ impl<'s> Grammar<'s> {
         // small objects, the chain's own calls cost as much as the reading.
         custom(move |inp: &mut Input<'s, '_>| {
             let start = here(inp);
-            inp.parse(&keyword)?;
-            let surface = inp.parse(&surface)?;
+            // The item table chose this parser by the keyword.
+            inp.skip();
+            let surface = read_optional_surface(c, &components, inp)?;
             let mut args = room.take();
             read_arguments(c, &paren, inp, usize::MAX, &mut args)?;
             let written = SimpleSpan::from(start..here(inp));

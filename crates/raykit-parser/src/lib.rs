@@ -51,13 +51,13 @@ pub fn parse_in_batches(pre: &Preprocessed, db: &SourceDb, root: FileId, batch: 
     }
 }
 
-/// Tokens read at a time. Each batch builds the grammar's parsers anew,
-/// so a batch must be long enough for that to cost nothing, and is short
-/// enough to be a sliver of a large scene's memory. [`parse`] reads in
+/// Tokens read at a time. Each batch builds the grammar's parsers anew
+/// (about 130,000 instructions, 8 a token), and its tokens are held at
+/// once: 16,384 of them take 330 KB, a sliver of a large scene's memory. [`parse`] reads in
 /// the same batches as [`parse_pieces`]: chumsky's errors depend a little
 /// on where a parse starts, and the editor and `raykit check` must report
 /// the same ones.
-const BATCH_TOKENS: usize = 1 << 16;
+const BATCH_TOKENS: usize = 1 << 14;
 
 /// Reads `source` batch by batch, giving every piece to `hand_over` in
 /// file order, and releasing each batch's tokens once read; returns the

@@ -19,13 +19,19 @@ const MAX_EXACT_MANTISSA: u64 = 1 << 53;
 const MAX_SHORT_LENGTH: usize = 19;
 
 /// The lexer only makes number tokens of digits, one '.', and an exponent,
-/// all of which f64 parsing accepts; `1e400` becomes infinity.
-pub(crate) fn value(text: &str) -> f64 {
-    short_decimal(text).unwrap_or_else(|| text.parse().unwrap_or(f64::NAN))
+/// all of which f64 parsing accepts; `1e400` becomes infinity. Bytes, not
+/// a `str`: slicing the text as a `str` checks both ends for character
+/// boundaries, a fifth of the cost of a short number.
+pub(crate) fn value(bytes: &[u8]) -> f64 {
+    short_decimal(bytes).unwrap_or_else(|| {
+        std::str::from_utf8(bytes)
+            .ok()
+            .and_then(|text| text.parse().ok())
+            .unwrap_or(f64::NAN)
+    })
 }
 
-fn short_decimal(text: &str) -> Option<f64> {
-    let bytes = text.as_bytes();
+fn short_decimal(bytes: &[u8]) -> Option<f64> {
     if bytes.is_empty() || bytes.len() > MAX_SHORT_LENGTH {
         return None;
     }
@@ -67,9 +73,9 @@ mod tests {
             ("0000000000000000000.5", 0.5),
             ("9007199254740993", 9007199254740992.0),
         ] {
-            assert_eq!(value(text), expected, "{text}");
+            assert_eq!(value(text.as_bytes()), expected, "{text}");
         }
-        assert_eq!(value("1e400"), f64::INFINITY);
+        assert_eq!(value(b"1e400"), f64::INFINITY);
     }
 
     proptest! {
@@ -84,7 +90,7 @@ mod tests {
             };
             prop_assume!(text.bytes().any(|b| b.is_ascii_digit()));
             let expected: f64 = text.parse().unwrap();
-            prop_assert_eq!(value(&text).to_bits(), expected.to_bits());
+            prop_assert_eq!(value(text.as_bytes()).to_bits(), expected.to_bits());
         }
     }
 }
