@@ -186,6 +186,30 @@ pub(crate) struct Grammar<'s> {
 
 type Components<'s> = KeywordTable<'s, Option<SurfaceComponentKind>>;
 
+/// Reads parts led by a keyword of `table` for as long as one comes, each
+/// made by `make` from what its parser read, its keyword's site and its
+/// span. A part with the wrong count of numbers has been reported and is
+/// left out; the reading goes on.
+fn read_keyword_led<'s, K, O>(
+    c: &'s TokenContext<'s>,
+    table: &KeywordTable<'s, Option<K>>,
+    inp: &mut Input<'s, '_>,
+    make: impl Fn(K, Span, Span) -> O,
+) -> Result<Vec<O>, Rich<'s, T>> {
+    let mut found = Vec::new();
+    while let Some(parser) = inp.peek().and_then(|kind| table.get(kind)) {
+        let at = here(inp);
+        if let Some(kind) = inp.parse(parser)? {
+            found.push(make(
+                kind,
+                c.site(at),
+                c.span(SimpleSpan::from(at..here(inp))),
+            ));
+        }
+    }
+    Ok(found)
+}
+
 /// A surface if one starts here: a name, `cursurf` or a component.
 fn read_optional_surface<'s>(
     c: &'s TokenContext<'s>,
@@ -205,19 +229,11 @@ fn read_optional_surface<'s>(
         Some(kind) if components.get(kind).is_some() => SurfaceBase::Inline,
         _ => return Ok(None),
     };
-    let mut found = Vec::new();
-    while let Some(parser) = inp.peek().and_then(|kind| components.get(kind)) {
-        let at = here(inp);
-        // A component with the wrong count has been reported; the
-        // surface goes on with the components that were read.
-        if let Some(kind) = inp.parse(parser)? {
-            found.push(SurfaceComponent {
-                kind,
-                keyword: c.site(at),
-                span: c.span(SimpleSpan::from(at..here(inp))),
-            });
-        }
-    }
+    let found = read_keyword_led(c, components, inp, |kind, keyword, span| SurfaceComponent {
+        kind,
+        keyword,
+        span,
+    })?;
     Ok(Some(Surface {
         base,
         components: found.into_boxed_slice(),
@@ -474,18 +490,11 @@ impl<'s> Grammar<'s> {
             (T::KwTransform, matrix.boxed()),
         ]);
         custom(move |inp: &mut Input<'s, '_>| {
-            let mut found = Vec::new();
-            while let Some(parser) = inp.peek().and_then(|kind| table.get(kind)) {
-                let at = here(inp);
-                if let Some(kind) = inp.parse(parser)? {
-                    found.push(Transform {
-                        kind,
-                        keyword: c.site(at),
-                        span: c.span(SimpleSpan::from(at..here(inp))),
-                    });
-                }
-            }
-            Ok(found)
+            read_keyword_led(c, &table, inp, |kind, keyword, span| Transform {
+                kind,
+                keyword,
+                span,
+            })
         })
         .boxed()
     }
