@@ -110,6 +110,7 @@ fn instance<'s>(
     })
 }
 
+/// An item that is not an object: a definition or a setting.
 fn item<'s>(
     c: &'s TokenContext<'s>,
     table: &Table<'s>,
@@ -118,7 +119,6 @@ fn item<'s>(
 ) -> Result<Item, Rich<'s, T>> {
     let start = here(inp);
     let kind = match inp.peek().and_then(|kind| table.get(kind)) {
-        Some(Entry::Object(_)) => ItemKind::Instance(Box::new(instance(c, table, inp)?)),
         Some(Entry::Definition(parser)) => inp.parse(parser)?,
         Some(Entry::Setting(parser)) => {
             let kind = inp.parse(parser)?;
@@ -133,7 +133,7 @@ fn item<'s>(
             }
             kind
         }
-        Some(Entry::Opener(_) | Entry::Naming(_)) | None => {
+        Some(Entry::Object(_) | Entry::Opener(_) | Entry::Naming(_)) | None => {
             return Err(not_an_item(c, start, nested))
         }
     };
@@ -214,6 +214,14 @@ fn piece<'s>(
                 keyword: c.site(start),
                 span: c.span(SimpleSpan::from(start..here(inp))),
             }))
+        }
+        Some(Entry::Object(_)) => {
+            let instance = instance(c, table, inp)?;
+            Ok(Piece::Instance {
+                instance,
+                keyword: c.site(start),
+                span: c.span(SimpleSpan::from(start..here(inp))),
+            })
         }
         None if nested && inp.peek() == Some(T::KwEnd) => close(c, table, inp),
         _ => item(c, table, inp, nested).map(Piece::Item),

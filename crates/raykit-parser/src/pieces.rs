@@ -5,12 +5,23 @@
 
 use raykit_span::Span;
 
-use crate::ast::{AggregateKind, Item, Name, Texture, Transform};
+use crate::ast::{AggregateKind, Instance, Item, Name, Texture, Transform};
 
 #[derive(Clone, PartialEq, Debug)]
 pub enum Piece {
-    /// A whole item; never an aggregate.
+    /// A whole item; never an aggregate, nor an object that is not named.
     Item(Item),
+    /// An object that is neither an aggregate nor named, with what is
+    /// written after it: an item whose kind would be
+    /// [`ItemKind::Instance`](crate::ast::ItemKind::Instance). Most of a
+    /// large scene's pieces are these, so they are handed over out of the
+    /// box that kind puts them in.
+    Instance {
+        instance: Instance,
+        /// Where the item starts: the object's keyword.
+        keyword: Span,
+        span: Span,
+    },
     /// The head of an aggregate: the pieces up to the matching
     /// [`Piece::Close`] are its items.
     Open(Opening),

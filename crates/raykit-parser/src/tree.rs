@@ -21,6 +21,15 @@ impl TreeBuilder {
     pub fn push(&mut self, piece: Piece) {
         match piece {
             Piece::Item(item) => self.add(item),
+            Piece::Instance {
+                instance,
+                keyword,
+                span,
+            } => self.add(Item {
+                kind: ItemKind::Instance(Box::new(instance)),
+                keyword,
+                span,
+            }),
             Piece::Open(opening) => self.open.push((opening, Vec::new())),
             Piece::Close(closing) => {
                 // The parser closes only what it opened.

@@ -232,6 +232,11 @@ impl SceneBuilder {
     pub fn push(&mut self, piece: &Piece) {
         match piece {
             Piece::Item(item) => self.builder.read_item(item),
+            Piece::Instance {
+                instance,
+                keyword,
+                span,
+            } => self.builder.read_instance(instance, *keyword, *span),
             Piece::Open(opening) => self.builder.open(
                 &opening.kind,
                 opening.keyword,

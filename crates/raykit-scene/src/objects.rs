@@ -516,17 +516,14 @@ impl Builder {
     /// Reads an item of the innermost open block (never an aggregate:
     /// those come as [`Builder::open`] and [`Builder::close`]).
     pub(crate) fn read_item(&mut self, item: &ast::Item) {
-        if self.left_out > 0 {
-            return;
+        if let ItemKind::Instance(instance) = &item.kind {
+            return self.read_instance(instance, item.keyword, item.span);
         }
-        if self.blocks.len() == 1 {
-            self.top_level_item(item.keyword, item.span);
+        if !self.reads_item(item.keyword, item.span) {
+            return;
         }
         let applied = self.innermost().applied;
         match &item.kind {
-            ItemKind::Instance(instance) => {
-                self.instance(instance, None, InstanceEnd::of(instance))
-            }
             ItemKind::NameDef(definition) => {
                 let naming = Naming {
                     name: &definition.name,
@@ -544,6 +541,26 @@ impl Builder {
             }
             _ => self.item(item),
         }
+    }
+
+    /// An item that is an object, neither an aggregate nor named: `keyword`
+    /// and `span` are the item's.
+    pub(crate) fn read_instance(&mut self, instance: &ast::Instance, keyword: Span, span: Span) {
+        if self.reads_item(keyword, span) {
+            self.instance(instance, None, InstanceEnd::of(instance));
+        }
+    }
+
+    /// Whether the item at `keyword` is read at all (it is not, inside an
+    /// aggregate left out); notes where the top level's items are.
+    fn reads_item(&mut self, keyword: Span, span: Span) -> bool {
+        if self.left_out > 0 {
+            return false;
+        }
+        if self.blocks.len() == 1 {
+            self.top_level_item(keyword, span);
+        }
+        true
     }
 
     /// An aggregate begins: its items follow, up to [`Builder::close`].
