@@ -194,10 +194,14 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     // scene piece by piece would only delay the exit.
     let leak = inputs.len() == 1;
     let configs = Configs::default();
-    let outcomes: Vec<Outcome> = inputs
-        .into_par_iter()
-        .map(|input| check_one(input, &base, &configs, args.fix, format, color, leak))
-        .collect();
+    let check = |input| check_one(input, &base, &configs, args.fix, format, color, leak);
+    // One scene is checked on this thread: there is nothing to share out,
+    // and the pool's threads would only take memory and time to start.
+    let outcomes: Vec<Outcome> = if leak {
+        inputs.into_iter().map(check).collect()
+    } else {
+        inputs.into_par_iter().map(check).collect()
+    };
 
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
