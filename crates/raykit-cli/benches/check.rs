@@ -4,13 +4,20 @@
 //! in process by raykit-lint's own bench.
 //!
 //! Run with `cargo bench -p raykit-cli --bench check`; the figures go into
-//! the README.
+//! the README. With `RAYKIT_COMPARE_WITH=/path/to/an/older/raykit`, the two
+//! binaries run alternately, run by run, and each gets its rows: on a
+//! machine whose speed drifts (this project's VM changes its page-fault
+//! cost several times over within minutes), only a side by side comparison
+//! says what a change did.
 
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-const RUNS: usize = 7;
+const RUNS: usize = 11;
+
+/// The older binary to compare with, if any.
+const COMPARE_WITH: &str = "RAYKIT_COMPARE_WITH";
 
 struct Measurement {
     wall: Duration,
@@ -126,7 +133,10 @@ fn main() {
         generate(index.parse().expect("a case number"), Path::new(path));
         return;
     }
-    let binary = Path::new(env!("CARGO_BIN_EXE_raykit"));
+    let mut binaries = vec![("", std::path::PathBuf::from(env!("CARGO_BIN_EXE_raykit")))];
+    if let Some(older) = std::env::var_os(COMPARE_WITH) {
+        binaries.push((" (older)", older.into()));
+    }
     let myself = std::env::current_exe().expect("the bench binary");
     let dir = tempfile::tempdir().expect("temp dir");
     println!("| scene | size | median time | throughput | peak memory | memory / size |");
@@ -141,7 +151,14 @@ fn main() {
             .status()
             .expect("the generator runs");
         assert!(generated.success(), "generating {name} failed");
-        let mut runs: Vec<Measurement> = (0..RUNS).map(|_| run_once(binary, &path)).collect();
-        report_row(name, size_of(&path), &mut runs);
+        let mut runs: Vec<Vec<Measurement>> = binaries.iter().map(|_| Vec::new()).collect();
+        for _ in 0..RUNS {
+            for ((_, binary), runs) in binaries.iter().zip(&mut runs) {
+                runs.push(run_once(binary, &path));
+            }
+        }
+        for ((label, _), runs) in binaries.iter().zip(&mut runs) {
+            report_row(&format!("{name}{label}"), size_of(&path), runs);
+        }
     }
 }
