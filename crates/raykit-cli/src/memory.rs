@@ -15,9 +15,10 @@ const LARGE_SCENE_BYTES: usize = 1 << 20;
 
 /// By default mimalloc keeps freed pages for a while before it gives them
 /// back, so memory freed while a large scene is read (each piece once it
-/// is built into the scene, vectors that grow by copying) still counts at
-/// the peak: the 3.2 MB sphere benchmark scene peaks at 41,700 KiB that
-/// way instead of 28,400 (`/usr/bin/time`, 2026-12-21). For small
+/// is built into the scene, each batch's parsers) still counts at the
+/// peak: the 3.2 MB sphere benchmark scene peaks at 25,400 KiB that way
+/// instead of 23,400 (2026-12-21; 41,700 against 28,400 while the check
+/// still grew vectors by doubling). For small
 /// scenes giving pages back costs time and saves nothing that matters (a
 /// folder of 1,000 of them made 2,566 `madvise` calls), so only a scene of
 /// [`LARGE_SCENE_BYTES`] or more turns it on, for the rest of the run.
