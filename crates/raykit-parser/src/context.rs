@@ -66,7 +66,6 @@ impl<'a> TokenContext<'a> {
     }
 
     pub fn number(&self, index: usize) -> f64 {
-        let span = self.tokens[index].span;
-        crate::number::value(&self.db.get(span.file).text.as_bytes()[span.range()])
+        crate::number::value(self.db.bytes(self.tokens[index].span))
     }
 }

@@ -778,8 +778,6 @@ impl<'s> Grammar<'s> {
             Ok(match signature.mismatch(args.len()) {
                 Some(message) => {
                     inp.emit(Rich::custom(written, message));
-                    args.clear();
-                    room.set(args);
                     ObjectKind::Invalid { surface }
                 }
                 None => {

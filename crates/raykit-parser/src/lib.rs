@@ -53,10 +53,10 @@ pub fn parse_in_batches(pre: &Preprocessed, db: &SourceDb, root: FileId, batch: 
 
 /// Tokens read at a time. Each batch builds the grammar's parsers anew
 /// (about 130,000 instructions, 8 a token), and its tokens are held at
-/// once: 16,384 of them take 330 KB, a sliver of a large scene's memory. [`parse`] reads in
-/// the same batches as [`parse_pieces`]: chumsky's errors depend a little
-/// on where a parse starts, and the editor and `raykit check` must report
-/// the same ones.
+/// once: 16,384 of them take 330 KB, a sliver of a large scene's memory.
+/// [`parse`] reads in the same batches as [`parse_pieces`]: chumsky's
+/// errors depend a little on where a parse starts, and the editor and
+/// `raykit check` must report the same ones.
 const BATCH_TOKENS: usize = 1 << 14;
 
 /// Reads `source` batch by batch, giving every piece to `hand_over` in
@@ -179,7 +179,7 @@ struct Reader {
     /// to batch: a new vector each time would be a fresh page each time,
     /// and the allocator gives an empty page back to the system at once
     /// (see raykit-cli's `memory.rs`), so every batch would touch new
-    /// memory (2 MiB under transparent huge pages) for its 64 KiB.
+    /// memory (2 MiB under transparent huge pages) for its 16 KiB.
     kinds: Vec<TokenKind>,
     diagnostics: Vec<Diagnostic>,
     end_of_input: Span,

@@ -20,8 +20,7 @@ const MAX_SHORT_LENGTH: usize = 19;
 
 /// The lexer only makes number tokens of digits, one '.', and an exponent,
 /// all of which f64 parsing accepts; `1e400` becomes infinity. Bytes, not
-/// a `str`: slicing the text as a `str` checks both ends for character
-/// boundaries, a fifth of the cost of a short number.
+/// a `str`: see [`raykit_span::SourceDb::bytes`].
 pub(crate) fn value(bytes: &[u8]) -> f64 {
     short_decimal(bytes).unwrap_or_else(|| {
         std::str::from_utf8(bytes)

@@ -285,12 +285,6 @@ pub fn preprocess(
     loader: &dyn FileLoader,
 ) -> Preprocessed {
     let mut source = TokenSource::new(db, root, options, loader);
-    // Dense numeric scenes run four bytes a token; a reservation that
-    // falls short makes the vector grow by copying, and the copy costs
-    // more memory than capacity that is never written (untouched pages
-    // are not resident).
-    let room = source.preprocessor.db.get(root).text.len() / 2;
-    source.preprocessor.out.tokens.reserve(room);
     source.fill(usize::MAX);
     source.finish()
 }
@@ -325,8 +319,9 @@ impl<'a> TokenSource<'a> {
     pub fn fill(&mut self, count: usize) -> bool {
         // Room for all of them at once: a vector that grows by doubling
         // writes each size into fresh memory and may end with twice the
-        // room it needs. No more than a token per two bytes of the root,
-        // as `preprocess` reserves, when `count` is "all".
+        // room it needs. When `count` is "all", room for a token per two
+        // bytes of the root: dense numeric scenes run four bytes a token,
+        // and capacity that is never written is not resident.
         let tokens = &mut self.preprocessor.out.tokens;
         let root_bytes = self
             .preprocessor

@@ -112,7 +112,7 @@ impl Builder {
                 } = &**eyep;
                 let eye = self.vector(position, keyword);
                 self.set(|s| &mut s.camera.eye, eye, item, keyword);
-                self.scene.camera.eye_transform = self.transform(transforms);
+                self.scene.camera.eye_transform = self.transform(transforms).map(Box::new);
                 if let Some(first) = transforms.first() {
                     self.warn(
                         "eyep-transform-ignored",

@@ -793,7 +793,7 @@ impl Builder {
         }
         let decorations = (transform.is_some() || !textures.is_empty()).then(|| {
             Box::new(Decorations {
-                transform: transform.map(|transform| *transform),
+                transform,
                 textures,
             })
         });

@@ -263,7 +263,7 @@ impl Builder {
         };
         Some(Texture {
             kind,
-            transform: self.transform(&texture.transforms),
+            transform: self.transform(&texture.transforms).map(Box::new),
             keyword: texture.keyword,
             span: texture.span,
         })

@@ -133,13 +133,13 @@ pub fn compose(matrices: impl IntoIterator<Item = DAffine3>) -> DAffine3 {
 
 impl Builder {
     /// `None` when nothing is written, so that most objects cost nothing.
-    pub(crate) fn transform(&mut self, transforms: &[ast::Transform]) -> Option<Box<Transform>> {
+    pub(crate) fn transform(&mut self, transforms: &[ast::Transform]) -> Option<Transform> {
         if transforms.is_empty() {
             return None;
         }
         let steps: Vec<TransformStep> = transforms.iter().map(|t| self.transform_step(t)).collect();
         let matrix = compose(steps.iter().map(TransformStep::matrix));
-        Some(Box::new(Transform { steps, matrix }))
+        Some(Transform { steps, matrix })
     }
 
     fn transform_step(&mut self, transform: &ast::Transform) -> TransformStep {

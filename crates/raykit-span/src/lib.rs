@@ -325,6 +325,14 @@ impl SourceDb {
     pub fn text(&self, span: Span) -> &str {
         self.get(span.file).slice(span)
     }
+
+    /// As [`SourceDb::text`], without checking that the span's ends fall on
+    /// character boundaries: for readers of ASCII tokens such as numbers,
+    /// where the check is a fifth of the cost.
+    #[inline]
+    pub fn bytes(&self, span: Span) -> &[u8] {
+        &self.get(span.file).text.as_bytes()[span.range()]
+    }
 }
 
 impl fmt::Display for LineCol {
