@@ -241,7 +241,10 @@ fn header_position(source: &Source<String>, offset: usize) -> Option<(usize, usi
 /// A message, label, note or file name as printed: clipped to
 /// [`MAX_MESSAGE`] bytes, with control and layout characters escaped.
 fn clip_message(message: &str) -> String {
-    if message.len() <= MAX_MESSAGE && !message.bytes().any(|byte| is_suspect(&byte)) {
+    // Unlike a file's text, a message keeps no tab nor carriage return: a
+    // file name with a tab in it would break the header's layout.
+    let escaped = |byte: u8| is_suspect(&byte) || matches!(byte, b'\t' | b'\r');
+    if message.len() <= MAX_MESSAGE && !message.bytes().any(escaped) {
         return message.to_owned();
     }
     let mut end = message.len().min(MAX_MESSAGE);
@@ -553,5 +556,16 @@ mod tests {
         let column = db.get(file).text[..at as usize].chars().count() + 1;
         assert!(text.contains(&format!(":1:{column} ]")), "{text}");
         assert!(text.contains("bogus \\u{1b}[31m"), "{text}");
+    }
+
+    #[test]
+    fn a_tab_in_a_file_name_or_a_message_is_escaped() {
+        let mut db = SourceDb::new();
+        let file = db.add(SourceFile::from_text("a\tb.ray", None, "bogus\n"));
+        let diagnostic = Diagnostic::error("syntax", Span::new(file, 0, 5), "tab\there");
+        let text = render(&db, &diagnostic, false);
+        assert!(!text.contains('\t'), "a tab printed: {text}");
+        assert!(text.contains("a\\u{9}b.ray"), "{text}");
+        assert!(text.contains("tab\\u{9}here"), "{text}");
     }
 }
