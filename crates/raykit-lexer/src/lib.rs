@@ -4,6 +4,8 @@
 
 use logos::Logos;
 
+pub mod significant;
+
 /// Every kind of token in a scene file. Keywords are reserved: a name can
 /// never be spelled like one.
 #[derive(Logos, Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]

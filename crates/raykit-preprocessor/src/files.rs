@@ -3,9 +3,11 @@
 
 use std::io;
 use std::path::{Component, Path, PathBuf};
+use std::sync::Arc;
 
 use raykit_diagnostics::Diagnostic;
-use raykit_lexer::{lex, TokenKind};
+use raykit_lexer::significant::FileLexer;
+use raykit_lexer::TokenKind;
 use raykit_span::{FileId, SourceFile, SourceText, Span};
 
 use crate::directive::Conditional;
@@ -20,6 +22,7 @@ const BATCH: usize = 128;
 pub(crate) struct FileFrame {
     pub file: FileId,
     pub text: SourceText,
+    pub lexer: FileLexer,
     /// Where the next batch starts lexing.
     pub lexed_to: u32,
     pub at_line_start: bool,
@@ -37,9 +40,15 @@ pub(crate) struct FileFrame {
 }
 
 impl FileFrame {
-    pub fn new(file: FileId, text: SourceText, include: Option<usize>) -> Self {
+    pub fn new(
+        file: FileId,
+        text: SourceText,
+        include: Option<usize>,
+        lex_ahead_from_bytes: usize,
+    ) -> Self {
         FileFrame {
             file,
+            lexer: FileLexer::ahead_from(Arc::clone(&text), lex_ahead_from_bytes),
             text,
             lexed_to: 0,
             at_line_start: true,
@@ -127,23 +136,20 @@ impl Preprocessor<'_> {
         let stop_at = (emitted_before + room).min(wanted);
         let mut at_line_start = frame.at_line_start;
         let mut resume_at = frame.text.len() as u32;
-        for token in lex(&frame.text[from..], from as u32) {
+        for token in frame.lexer.tokens_from(from as u32) {
             let kind = token.kind;
-            match kind {
-                TokenKind::Whitespace | TokenKind::Comment => continue,
-                TokenKind::Newline => {
-                    at_line_start = true;
-                    continue;
-                }
-                _ => {}
-            }
+            at_line_start |= token.after_line_break;
             let needs_more = self.out.tokens.len() >= stop_at
                 || match kind {
                     TokenKind::Directive | TokenKind::UnterminatedComment | TokenKind::Error => {
                         true
                     }
                     _ => {
-                        is_name_like(kind) && self.macros.slot(&frame.text[token.range()]).is_some()
+                        is_name_like(kind)
+                            && self
+                                .macros
+                                .slot(&frame.text[token.start as usize..token.end as usize])
+                                .is_some()
                     }
                 };
             if needs_more {
@@ -155,9 +161,9 @@ impl Preprocessor<'_> {
                         kind,
                         first_on_line: at_line_start,
                         start: token.start,
-                        end: token.end(),
+                        end: token.end,
                     });
-                    resume_at = token.end();
+                    resume_at = token.end;
                     at_line_start = false;
                 }
                 break;
@@ -165,7 +171,7 @@ impl Preprocessor<'_> {
             at_line_start = false;
             self.out.tokens.push(PpToken {
                 kind,
-                span: Span::new(file, token.start, token.end()),
+                span: Span::new(file, token.start, token.end),
                 expansion: ExpansionId::NONE,
             });
         }
@@ -188,20 +194,13 @@ impl Preprocessor<'_> {
         let from = frame.lexed_to as usize;
         let mut at_line_start = frame.at_line_start;
         let mut resume_at = frame.text.len() as u32;
-        for token in lex(&frame.text[from..], from as u32) {
-            match token.kind {
-                TokenKind::Whitespace | TokenKind::Comment => continue,
-                TokenKind::Newline => {
-                    at_line_start = true;
-                    continue;
-                }
-                _ => {}
-            }
+        for token in frame.lexer.tokens_from(from as u32) {
+            at_line_start |= token.after_line_break;
             let lexeme = Lexeme {
                 kind: token.kind,
                 first_on_line: at_line_start,
                 start: token.start,
-                end: token.end(),
+                end: token.end,
             };
             at_line_start = false;
             match token.kind {
@@ -209,7 +208,7 @@ impl Preprocessor<'_> {
                 // file), so the batch ends with it.
                 TokenKind::Directive | TokenKind::UnterminatedComment => {
                     self.batch.push(lexeme);
-                    resume_at = token.end();
+                    resume_at = token.end;
                     break;
                 }
                 _ if frame.skipping => {}
@@ -223,7 +222,7 @@ impl Preprocessor<'_> {
                 _ => {
                     self.batch.push(lexeme);
                     if self.batch.len() >= BATCH {
-                        resume_at = token.end();
+                        resume_at = token.end;
                         break;
                     }
                 }
