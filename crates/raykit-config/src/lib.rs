@@ -208,7 +208,6 @@ impl LoadedConfig {
             defines: self.defines(),
             include_dirs: self.include_dirs(),
             limits: self.preprocess_limits(),
-            ..PreprocessOptions::default()
         }
     }
 

@@ -3,10 +3,9 @@
 
 use std::io;
 use std::path::{Component, Path, PathBuf};
-use std::sync::Arc;
 
 use raykit_diagnostics::Diagnostic;
-use raykit_lexer::significant::FileLexer;
+use raykit_lexer::significant::significant_tokens;
 use raykit_lexer::TokenKind;
 use raykit_span::{FileId, SourceFile, SourceText, Span};
 
@@ -22,7 +21,6 @@ const BATCH: usize = 128;
 pub(crate) struct FileFrame {
     pub file: FileId,
     pub text: SourceText,
-    pub lexer: FileLexer,
     /// Where the next batch starts lexing.
     pub lexed_to: u32,
     pub at_line_start: bool,
@@ -40,15 +38,9 @@ pub(crate) struct FileFrame {
 }
 
 impl FileFrame {
-    pub fn new(
-        file: FileId,
-        text: SourceText,
-        include: Option<usize>,
-        lex_ahead_from_bytes: usize,
-    ) -> Self {
+    pub fn new(file: FileId, text: SourceText, include: Option<usize>) -> Self {
         FileFrame {
             file,
-            lexer: FileLexer::ahead_from(Arc::clone(&text), lex_ahead_from_bytes),
             text,
             lexed_to: 0,
             at_line_start: true,
@@ -136,7 +128,7 @@ impl Preprocessor<'_> {
         let stop_at = (emitted_before + room).min(wanted);
         let mut at_line_start = frame.at_line_start;
         let mut resume_at = frame.text.len() as u32;
-        for token in frame.lexer.tokens_from(from as u32) {
+        for token in significant_tokens(&frame.text, from as u32) {
             let kind = token.kind;
             at_line_start |= token.after_line_break;
             let needs_more = self.out.tokens.len() >= stop_at
@@ -194,7 +186,7 @@ impl Preprocessor<'_> {
         let from = frame.lexed_to as usize;
         let mut at_line_start = frame.at_line_start;
         let mut resume_at = frame.text.len() as u32;
-        for token in frame.lexer.tokens_from(from as u32) {
+        for token in significant_tokens(&frame.text, from as u32) {
             at_line_start |= token.after_line_break;
             let lexeme = Lexeme {
                 kind: token.kind,

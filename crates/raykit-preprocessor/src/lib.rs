@@ -266,7 +266,7 @@ impl Default for Limits {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Options {
     /// `-D NAME[=VALUE]`; no value means 1. NAME may be `F(x)` for a
     /// function-like macro, as with cpp.
@@ -274,20 +274,6 @@ pub struct Options {
     /// `-I` directories, searched in order.
     pub include_dirs: Vec<PathBuf>,
     pub limits: Limits,
-    /// Files from this size on are lexed on a thread of their own, ahead
-    /// of their reading (the result is the same either way).
-    pub lex_ahead_from_bytes: usize,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Options {
-            defines: Vec::new(),
-            include_dirs: Vec::new(),
-            limits: Limits::default(),
-            lex_ahead_from_bytes: raykit_lexer::significant::LEX_AHEAD_FROM_BYTES,
-        }
-    }
 }
 
 /// Preprocesses `root` (already in `db`). Included files and the
@@ -749,9 +735,7 @@ impl<'a> Preprocessor<'a> {
     fn push_frame(&mut self, file: FileId, include: Option<usize>) {
         debug_assert!(self.batch_pos == self.batch.len());
         let text: SourceText = Arc::clone(&self.db.get(file).text);
-        let lex_ahead_from = self.options.lex_ahead_from_bytes;
-        self.frames
-            .push(FileFrame::new(file, text, include, lex_ahead_from));
+        self.frames.push(FileFrame::new(file, text, include));
     }
 }
 

@@ -231,20 +231,15 @@ fn loader() -> MemoryLoader {
         .with("/p/y.ray", "#define A F(\n#endif\n")
 }
 
-/// `text` as the file `/p/root.ray`, beside the files of [`loader`];
-/// `run_file` asserts that every span lies inside its file.
-fn run_root(text: &str, options: &Options) -> common::Run {
-    run_file(
+fn check(text: &str, options: &Options) {
+    // `run_file` asserts that every span lies inside its file.
+    let run = run_file(
         "root.ray",
         Some("/p/root.ray".into()),
         text,
         options,
         &loader(),
-    )
-}
-
-fn check(text: &str, options: &Options) {
-    let run = run_root(text, options);
+    );
     for diagnostic in &run.pre.diagnostics {
         assert!(!diagnostic.message.is_empty());
         assert!(diagnostic
@@ -267,28 +262,6 @@ fn small_limits() -> Options {
             max_expansion_depth: 32,
             max_file_size: 1 << 20,
         },
-        ..Options::default()
-    }
-}
-
-/// Everything `text` preprocesses to, spans and all.
-fn everything(text: &str, options: &Options) -> String {
-    format!("{:?}", run_root(text, options).pre)
-}
-
-/// The same `options`, with every file lexed ahead on a thread of its own.
-fn lexing_ahead(options: &Options) -> Options {
-    Options {
-        lex_ahead_from_bytes: 0,
-        ..options.clone()
-    }
-}
-
-/// The same `options`, with every file lexed as it is read.
-fn lexing_here(options: &Options) -> Options {
-    Options {
-        lex_ahead_from_bytes: usize::MAX,
-        ..options.clone()
     }
 }
 
@@ -305,17 +278,6 @@ proptest! {
         let text: String = pieces.concat();
         check(&text, &Options::default());
         check(&text, &small_limits());
-    }
-
-    #[test]
-    fn lexing_ahead_changes_nothing(pieces in prop::collection::vec(soup_piece(), 0..80)) {
-        let text: String = pieces.concat();
-        for options in [Options::default(), small_limits()] {
-            prop_assert_eq!(
-                everything(&text, &lexing_ahead(&options)),
-                everything(&text, &lexing_here(&options))
-            );
-        }
     }
 
     #[test]
@@ -346,37 +308,6 @@ fn read_in_batches(text: &str, options: &Options, batch: usize) -> (Vec<String>,
         if !more {
             return (read, source.finish());
         }
-    }
-}
-
-/// A file larger than the chunks it is lexed ahead in, with directives,
-/// macros, comments over line ends, stray characters and an unterminated
-/// comment between them, read through a [`TokenSource`] a batch at a time.
-#[test]
-fn a_large_file_lexed_ahead_reads_as_lexed_here() {
-    let mut text = String::new();
-    for line in 0..20_000 {
-        text.push_str(match line % 1000 {
-            7 => "#define R 0.5 /* the\n radius */\n",
-            8 => "sphere R 0 0 0 /* a comment\n over two lines */ sphere R 1 1 1\n",
-            9 => "# not first\n  #undef R\n",
-            10 => "@ stray ` characters\n",
-            11 => "#ifdef NEVER\nsphere 9 9 9 9\n#endif\n",
-            _ => "\tsphere red 0.4 -158.50 -158.50 0\n",
-        });
-    }
-    text.push_str("sphere 1 2 3 4 /* never closed");
-    let here = lexing_here(&Options::default());
-    let ahead = lexing_ahead(&Options::default());
-    assert_eq!(everything(&text, &ahead), everything(&text, &here));
-    for batch in [1, 1000, 16_384] {
-        let (read_ahead, pre_ahead) = read_in_batches(&text, &ahead, batch);
-        let (read_here, pre_here) = read_in_batches(&text, &here, batch);
-        assert_eq!(read_ahead, read_here, "batches of {batch}");
-        assert_eq!(
-            pre_ahead.diagnostics, pre_here.diagnostics,
-            "batches of {batch}"
-        );
     }
 }
 

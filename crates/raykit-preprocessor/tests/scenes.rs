@@ -57,30 +57,6 @@ fn every_example_scene_preprocesses_without_errors() {
 }
 
 #[test]
-fn every_example_scene_lexed_ahead_preprocesses_the_same() {
-    let Some(dir) = scenes_dir() else { return };
-    let ahead = Options {
-        lex_ahead_from_bytes: 0,
-        ..Options::default()
-    };
-    let here = Options {
-        lex_ahead_from_bytes: usize::MAX,
-        ..Options::default()
-    };
-    for entry in fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_some_and(|extension| extension == "ray") {
-            assert_eq!(
-                format!("{:?}", preprocess_scene(&path, &ahead).pre),
-                format!("{:?}", preprocess_scene(&path, &here).pre),
-                "{}",
-                path.display()
-            );
-        }
-    }
-}
-
-#[test]
 fn ashtray_includes_its_definitions_and_expands_imagefile() {
     let Some(dir) = scenes_dir() else { return };
     let run = preprocess_scene(&dir.join("ashtray.ray"), &Options::default());
