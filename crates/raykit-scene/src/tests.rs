@@ -498,6 +498,26 @@ fn too_deep(build: &SceneBuild) -> Vec<&str> {
         .collect()
 }
 
+/// The nodes on the longest path down from the world, walked without
+/// recursion (the scenes here nest thousands deep).
+fn nodes_on_the_longest_path(scene: &Scene) -> u32 {
+    let mut deepest = 0;
+    let mut open = vec![(scene.world, 1)];
+    while let Some((id, level)) = open.pop() {
+        deepest = deepest.max(level);
+        match &scene.node(id).kind {
+            NodeKind::Primitive(_) => {}
+            NodeKind::Aggregate(aggregate) => {
+                open.extend(aggregate.children.iter().map(|&child| (child, level + 1)));
+            }
+            NodeKind::Instance(object) => {
+                open.extend(scene.object(*object).root.map(|root| (root, level + 1)))
+            }
+        }
+    }
+    deepest
+}
+
 #[test]
 fn the_nesting_limit_can_be_lowered() {
     let options = BuildOptions {
@@ -511,13 +531,36 @@ fn the_nesting_limit_can_be_lowered() {
 }
 
 #[test]
+fn an_instance_is_as_deep_as_its_named_object_and_one_more() {
+    // world > list > instance > list > list > sphere: six nodes.
+    let items = || {
+        file(vec![
+            name_def("deep", nested_sphere(2), vec![]),
+            draw(
+                aggregate(Agg::List, vec![draw(reference(None, "deep"), vec![])]),
+                vec![],
+            ),
+        ])
+    };
+    let limit = |max_nesting| BuildOptions {
+        max_nesting,
+        ..BuildOptions::default()
+    };
+    let fits = build(&items(), &limit(6));
+    assert!(too_deep(&fits).is_empty(), "{:?}", fits.diagnostics);
+    assert_eq!(nodes_on_the_longest_path(&fits.scene), 6);
+    assert_eq!(fits.scene.node(fits.scene.world).depth, 6);
+    assert_eq!(too_deep(&build(&items(), &limit(5))).len(), 1);
+}
+
+#[test]
 fn nesting_deeper_than_the_limit_is_cut_off() {
     let ast = file(vec![draw(nested_sphere(objects::MAX_NESTING + 5), vec![])]);
     let build = build(&ast, &BuildOptions::default());
     let found = too_deep(&build);
     assert_eq!(found.len(), 1);
     assert!(found[0].contains("10000"));
-    assert!(build.scene.node(build.scene.world).depth <= objects::MAX_NESTING);
+    assert!(nodes_on_the_longest_path(&build.scene) <= objects::MAX_NESTING);
     // Dropping a tree this deep recurses once per level; it is not what
     // this test is about.
     std::mem::forget(ast);
