@@ -5,7 +5,7 @@ use std::io;
 use std::path::{Component, Path, PathBuf};
 
 use raykit_diagnostics::Diagnostic;
-use raykit_lexer::significant::significant_tokens;
+use raykit_lexer::significant::{significant_tokens, SignificantToken};
 use raykit_lexer::TokenKind;
 use raykit_span::{FileId, SourceFile, SourceText, Span};
 
@@ -128,20 +128,20 @@ impl Preprocessor<'_> {
         let stop_at = (emitted_before + room).min(wanted);
         let mut at_line_start = frame.at_line_start;
         let mut resume_at = frame.text.len() as u32;
-        for token in significant_tokens(&frame.text, from as u32) {
+        for SignificantToken {
+            token,
+            after_line_break,
+        } in significant_tokens(&frame.text, from as u32)
+        {
             let kind = token.kind;
-            at_line_start |= token.after_line_break;
+            at_line_start |= after_line_break;
             let needs_more = self.out.tokens.len() >= stop_at
                 || match kind {
                     TokenKind::Directive | TokenKind::UnterminatedComment | TokenKind::Error => {
                         true
                     }
                     _ => {
-                        is_name_like(kind)
-                            && self
-                                .macros
-                                .slot(&frame.text[token.start as usize..token.end as usize])
-                                .is_some()
+                        is_name_like(kind) && self.macros.slot(&frame.text[token.range()]).is_some()
                     }
                 };
             if needs_more {
@@ -153,9 +153,9 @@ impl Preprocessor<'_> {
                         kind,
                         first_on_line: at_line_start,
                         start: token.start,
-                        end: token.end,
+                        end: token.end(),
                     });
-                    resume_at = token.end;
+                    resume_at = token.end();
                     at_line_start = false;
                 }
                 break;
@@ -163,7 +163,7 @@ impl Preprocessor<'_> {
             at_line_start = false;
             self.out.tokens.push(PpToken {
                 kind,
-                span: Span::new(file, token.start, token.end),
+                span: Span::new(file, token.start, token.end()),
                 expansion: ExpansionId::NONE,
             });
         }
@@ -186,13 +186,17 @@ impl Preprocessor<'_> {
         let from = frame.lexed_to as usize;
         let mut at_line_start = frame.at_line_start;
         let mut resume_at = frame.text.len() as u32;
-        for token in significant_tokens(&frame.text, from as u32) {
-            at_line_start |= token.after_line_break;
+        for SignificantToken {
+            token,
+            after_line_break,
+        } in significant_tokens(&frame.text, from as u32)
+        {
+            at_line_start |= after_line_break;
             let lexeme = Lexeme {
                 kind: token.kind,
                 first_on_line: at_line_start,
                 start: token.start,
-                end: token.end,
+                end: token.end(),
             };
             at_line_start = false;
             match token.kind {
@@ -200,7 +204,7 @@ impl Preprocessor<'_> {
                 // file), so the batch ends with it.
                 TokenKind::Directive | TokenKind::UnterminatedComment => {
                     self.batch.push(lexeme);
-                    resume_at = token.end;
+                    resume_at = token.end();
                     break;
                 }
                 _ if frame.skipping => {}
@@ -214,7 +218,7 @@ impl Preprocessor<'_> {
                 _ => {
                     self.batch.push(lexeme);
                     if self.batch.len() >= BATCH {
-                        resume_at = token.end;
+                        resume_at = token.end();
                         break;
                     }
                 }
