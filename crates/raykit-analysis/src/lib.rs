@@ -2,10 +2,13 @@
 //! CLI and the language server both stand on [`analyze`]; neither runs the
 //! stages itself.
 
+mod read_ahead;
+
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::{ast, Parse};
+use raykit_parser::{ast, Parse, Reading};
 use raykit_preprocessor::{FileLoader, Preprocessed, TokenSource};
 use raykit_scene::{BuildOptions, SceneBuild, SceneBuilder};
 use raykit_span::{FileId, SourceDb, SourceFile};
@@ -23,6 +26,9 @@ pub struct AnalysisOptions {
     /// the uses of names the linter reads: see
     /// [`BuildOptions::record_every_use`]).
     pub keep_syntax: bool,
+    /// How the parser batches tokens and cuts a large file into segments,
+    /// every second one of which a one-shot check reads on a second thread.
+    pub reading: Reading,
 }
 
 impl Default for AnalysisOptions {
@@ -31,6 +37,7 @@ impl Default for AnalysisOptions {
             preprocess: PreprocessOptions::default(),
             build: BuildOptions::default(),
             keep_syntax: true,
+            reading: Reading::DEFAULT,
         }
     }
 }
@@ -100,23 +107,36 @@ pub fn analyze_unless(
         if cancelled() {
             return None;
         }
-        let parse = raykit_parser::parse(&preprocessed, &db, root);
+        let parse = raykit_parser::parse_in_batches(&preprocessed, &db, root, &options.reading);
         if cancelled() {
             return None;
         }
         let scene = raykit_scene::build(&parse.file, &options.build);
         (preprocessed, parse, scene)
     } else {
+        // The second thread reads the root as it is now: preprocessing
+        // may add files, never change this one.
+        let read_ahead_db = db.clone();
         let mut source = TokenSource::new(&mut db, root, &options.preprocess, loader);
         // Nothing navigates a one-shot check's scene.
         let build = BuildOptions {
             record_every_use: false,
             ..options.build
         };
-        let mut builder = SceneBuilder::new(&build);
-        builder.make_room_for(text_bytes);
+        let builder = RefCell::new(SceneBuilder::new(&build));
+        builder.borrow_mut().make_room_for(text_bytes);
+        let reading = &options.reading;
         let diagnostics =
-            raykit_parser::parse_pieces(&mut source, root, &mut |piece| builder.push(&piece));
+            read_ahead::with_second_thread(&read_ahead_db, root, reading, &builder, |ahead| {
+                raykit_parser::parse_pieces_in_batches(
+                    &mut source,
+                    root,
+                    reading,
+                    ahead,
+                    &mut |piece| builder.borrow_mut().push(&piece),
+                )
+            });
+        let builder = builder.into_inner();
         let parse = Parse {
             file: ast::File::default(),
             diagnostics,

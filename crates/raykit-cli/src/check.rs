@@ -327,10 +327,7 @@ fn check_one(
         (false, None) => return outcome,
     };
     let mut analysis = match bytes {
-        Ok(bytes) => {
-            crate::memory::before_analysing(bytes.len());
-            analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader)
-        }
+        Ok(bytes) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
         Err(problem) => {
             outcome.trouble.push(problem);
             return outcome;

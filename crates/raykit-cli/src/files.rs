@@ -49,11 +49,19 @@ fn read_at_most(
     expected: u64,
     limit: u64,
 ) -> Result<Vec<u8>, String> {
+    // Memory is set up for the scene's size before its bytes land in it;
+    // a pipe tells its size only once read.
+    if expected > 0 {
+        crate::memory::prepare_for_scene(expected as usize);
+    }
     let mut bytes = Vec::with_capacity(expected as usize);
     source
         .take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(|err| format!("cannot read {name}: {err}"))?;
+    if expected == 0 {
+        crate::memory::prepare_for_scene(bytes.len());
+    }
     if bytes.len() as u64 > limit {
         return Err(too_large(name, None, limit));
     }

@@ -9,10 +9,15 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 /// the Rust bindings do not name it).
 const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
 
-/// From this size on a scene is analysed with freed memory given back at
-/// once.
+/// From this size on a scene is read with freed memory given back at
+/// once, and on 4 KiB pages: the size from which raykit-parser cuts a root
+/// file into segments that a check reads on two threads
+/// (`raykit_parser::Reading::DEFAULT`).
 const LARGE_SCENE_BYTES: usize = 1 << 20;
 
+/// Sets the allocator and the kernel up for a scene of `scene_bytes`,
+/// before its bytes are read.
+///
 /// By default mimalloc keeps freed pages for a while before it gives them
 /// back, so memory freed while a large scene is read (each piece once it
 /// is built into the scene, each batch's parsers) still counts at the
@@ -22,10 +27,19 @@ const LARGE_SCENE_BYTES: usize = 1 << 20;
 /// scenes giving pages back costs time and saves nothing that matters (a
 /// folder of 1,000 of them made 2,566 `madvise` calls), so only a scene of
 /// [`LARGE_SCENE_BYTES`] or more turns it on, for the rest of the run.
-pub fn before_analysing(scene_bytes: usize) {
+///
+/// Transparent huge pages, which made a one-thread check faster (fewer
+/// page faults), make a two-thread one only larger: each thread's memory
+/// lies in regions of its own, and the first touch of a 2 MiB region makes
+/// all of it resident. Read on two threads, the sphere scene peaked at 30
+/// MB with them and 17 MB without, equally fast (2026-12-22).
+pub fn prepare_for_scene(scene_bytes: usize) {
     if scene_bytes >= LARGE_SCENE_BYTES {
         // SAFETY: sets a plain integer option; mimalloc reads it when it
         // next decides whether to purge.
         unsafe { libmimalloc_sys::mi_option_set(MIMALLOC_PURGE_DELAY, 0) };
+        // SAFETY: integer arguments only; it changes how the kernel backs
+        // this process's later page faults, nothing Rust relies on.
+        unsafe { libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0) };
     }
 }

@@ -108,16 +108,13 @@ pub fn run(args: &RenderArgs) -> ExitCode {
     }
     let limit = options.preprocess.limits.max_file_size;
     let analysis = match crate::files::read_scene(&args.scene, limit) {
-        Ok(bytes) => {
-            crate::memory::before_analysing(bytes.len());
-            analyze(
-                &args.scene.display().to_string(),
-                Some(args.scene.clone()),
-                bytes,
-                &options,
-                &DiskLoader,
-            )
-        }
+        Ok(bytes) => analyze(
+            &args.scene.display().to_string(),
+            Some(args.scene.clone()),
+            bytes,
+            &options,
+            &DiskLoader,
+        ),
         Err(problem) => {
             eprintln!("error: {problem}");
             return ExitCode::from(EXIT_TROUBLE);

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use raykit_analysis::{analyze_path, AnalysisOptions};
 use raykit_lint::{lint, LintSettings};
+use raykit_parser::Reading;
 use raykit_scene::{NameKind, Reference};
 
 fn scenes_in(dir: &Path) -> Vec<PathBuf> {
@@ -32,16 +33,34 @@ fn reading_piece_by_piece_finds_what_a_full_analysis_finds() {
     let mut checked = 0;
     let mut resolved_uses_left_out = 0;
     for path in folders.iter().flat_map(|dir| scenes_in(dir)) {
-        let analyze = |keep_syntax| {
+        let analyze = |keep_syntax, reading| {
             let options = AnalysisOptions {
                 keep_syntax,
+                reading,
                 ..AnalysisOptions::default()
             };
             analyze_path(&path, &options).unwrap()
         };
-        let full = analyze(true);
-        let streamed = analyze(false);
+        let full = analyze(true, Reading::DEFAULT);
+        // Cut into segments of a few lines, every second one read on a
+        // second thread where it can be.
+        let tiny_segments = Reading {
+            split_files_from: 0,
+            split_unit: 48,
+            ..Reading::DEFAULT
+        };
         let name = path.display();
+        let two_threads = analyze(false, tiny_segments);
+        assert_eq!(
+            lint(&two_threads, &settings),
+            lint(&full, &settings),
+            "{name}: two threads"
+        );
+        assert!(
+            two_threads.scene.scene == full.scene.scene,
+            "{name}: the scene, two threads"
+        );
+        let streamed = analyze(false, Reading::DEFAULT);
         assert!(streamed.preprocessed.tokens.is_empty(), "{name}");
         assert!(streamed.parse.file.items.is_empty(), "{name}");
         assert_eq!(lint(&streamed, &settings), lint(&full, &settings), "{name}");

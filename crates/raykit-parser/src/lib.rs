@@ -13,6 +13,7 @@ mod grammar;
 mod items;
 mod number;
 mod pieces;
+mod segments;
 mod tree;
 
 use std::cell::{Cell, RefCell};
@@ -25,6 +26,9 @@ use raykit_span::{FileId, SourceDb, Span};
 
 use crate::context::{OpenAggregate, TokenContext};
 pub use crate::pieces::{Closing, Opening, Piece};
+pub use crate::segments::{
+    is_read_ahead, NothingAhead, ReadAhead, ReadSegment, Reading, SegmentReader,
+};
 pub use crate::tree::{TreeBuilder, MAX_PARSED_NESTING};
 
 /// The syntax tree of one preprocessed file, and its syntax errors.
@@ -36,28 +40,33 @@ pub struct Parse {
 
 /// Parses the token stream of `root` (after preprocessing).
 pub fn parse(pre: &Preprocessed, db: &SourceDb, root: FileId) -> Parse {
-    parse_in_batches(pre, db, root, BATCH_TOKENS)
+    parse_in_batches(pre, db, root, &Reading::DEFAULT)
 }
 
-/// As [`parse`], reading the tokens in batches of `batch` as
-/// [`parse_pieces_in_batches`] does.
-pub fn parse_in_batches(pre: &Preprocessed, db: &SourceDb, root: FileId, batch: usize) -> Parse {
+/// As [`parse`], reading the tokens in the batches and segments of
+/// `reading`, as [`parse_pieces_in_batches`] does. Both readings read in
+/// the same batches: chumsky's errors depend a little on where a parse
+/// starts, and the editor and `raykit check` must report the same ones.
+pub fn parse_in_batches(
+    pre: &Preprocessed,
+    db: &SourceDb,
+    root: FileId,
+    reading: &Reading,
+) -> Parse {
     let mut tree = TreeBuilder::default();
     let mut written = Written { pre, db, read: 0 };
-    let diagnostics = read_in_batches(&mut written, root, batch, &mut |piece| tree.push(piece));
+    let diagnostics = read_file(
+        &mut written,
+        root,
+        reading,
+        &mut NothingAhead,
+        &mut |piece| tree.push(piece),
+    );
     Parse {
         file: tree.finish(),
         diagnostics,
     }
 }
-
-/// Tokens read at a time. Each batch builds the grammar's parsers anew
-/// (about 130,000 instructions, 8 a token), and its tokens are held at
-/// once: 16,384 of them take 330 KB, a sliver of a large scene's memory.
-/// [`parse`] reads in the same batches as [`parse_pieces`]: chumsky's
-/// errors depend a little on where a parse starts, and the editor and
-/// `raykit check` must report the same ones.
-const BATCH_TOKENS: usize = 1 << 14;
 
 /// Reads `source` batch by batch, giving every piece to `hand_over` in
 /// file order, and releasing each batch's tokens once read; returns the
@@ -67,33 +76,46 @@ pub fn parse_pieces(
     root: FileId,
     hand_over: &mut dyn FnMut(Piece),
 ) -> Vec<Diagnostic> {
-    parse_pieces_in_batches(source, root, BATCH_TOKENS, hand_over)
+    parse_pieces_in_batches(
+        source,
+        root,
+        &Reading::DEFAULT,
+        &mut NothingAhead,
+        hand_over,
+    )
 }
 
-/// As [`parse_pieces`], with batches of `batch` tokens (tests use tiny
-/// ones, to cut the file at every place a batch can end).
+/// As [`parse_pieces`], in the batches and segments of `reading` (tests
+/// use tiny ones, to cut the file at every place a batch can end), taking
+/// the segments that `ahead` has read instead of reading them here.
 pub fn parse_pieces_in_batches(
     source: &mut TokenSource<'_>,
     root: FileId,
-    batch: usize,
+    reading: &Reading,
+    ahead: &mut dyn ReadAhead,
     hand_over: &mut dyn FnMut(Piece),
 ) -> Vec<Diagnostic> {
-    read_in_batches(source, root, batch, hand_over)
+    read_file(source, root, reading, ahead, hand_over)
 }
 
 /// Where a parse takes its tokens from.
 trait Supply {
-    /// Makes at least `count` tokens pending, or all that are left.
-    fn fill(&mut self, count: usize);
+    /// Makes at least `count` tokens pending, or all that are left, or
+    /// those up to one written in the root after offset `past`.
+    fn fill(&mut self, count: usize, past: u32);
     fn pending(&self) -> &[PpToken];
     fn release(&mut self, count: usize);
+    /// See [`TokenSource::is_plain`]; false where tokens cannot be skipped.
+    fn is_plain(&self) -> bool;
+    /// See [`TokenSource::skip_plain`].
+    fn skip_plain(&mut self, to: u32, tokens: usize) -> bool;
     fn preprocessed(&self) -> &Preprocessed;
     fn db(&self) -> &SourceDb;
 }
 
 impl Supply for TokenSource<'_> {
-    fn fill(&mut self, count: usize) {
-        TokenSource::fill(self, count);
+    fn fill(&mut self, count: usize, past: u32) {
+        TokenSource::fill_to(self, count, past);
     }
 
     fn pending(&self) -> &[PpToken] {
@@ -102,6 +124,14 @@ impl Supply for TokenSource<'_> {
 
     fn release(&mut self, count: usize) {
         TokenSource::release(self, count);
+    }
+
+    fn is_plain(&self) -> bool {
+        TokenSource::is_plain(self)
+    }
+
+    fn skip_plain(&mut self, to: u32, tokens: usize) -> bool {
+        TokenSource::skip_plain(self, to, tokens)
     }
 
     fn preprocessed(&self) -> &Preprocessed {
@@ -121,7 +151,7 @@ struct Written<'a> {
 }
 
 impl Supply for Written<'_> {
-    fn fill(&mut self, _count: usize) {}
+    fn fill(&mut self, _count: usize, _past: u32) {}
 
     fn pending(&self) -> &[PpToken] {
         &self.pre.tokens[self.read..]
@@ -129,6 +159,14 @@ impl Supply for Written<'_> {
 
     fn release(&mut self, count: usize) {
         self.read += count;
+    }
+
+    fn is_plain(&self) -> bool {
+        false
+    }
+
+    fn skip_plain(&mut self, _to: u32, _tokens: usize) -> bool {
+        false
     }
 
     fn preprocessed(&self) -> &Preprocessed {
@@ -140,36 +178,131 @@ impl Supply for Written<'_> {
     }
 }
 
-/// Reads batches of `batch` tokens (more when a batch has no place to
-/// stop), so that the batches depend on the tokens alone, wherever they
-/// come from.
-fn read_in_batches(
+/// Reads the whole file, closing what it leaves open.
+fn read_file(
     supply: &mut impl Supply,
     root: FileId,
-    batch: usize,
+    reading: &Reading,
+    ahead: &mut dyn ReadAhead,
     hand_over: &mut dyn FnMut(Piece),
 ) -> Vec<Diagnostic> {
     let mut reader = Reader::new(supply.db(), root);
-    let mut wanted = batch.max(1);
+    let splits = reading.split_points(&supply.db().get(root).text);
+    read_batches(
+        &mut reader,
+        supply,
+        root,
+        reading,
+        &splits,
+        None,
+        ahead,
+        hand_over,
+    );
+    reader.finish(supply.preprocessed(), hand_over)
+}
+
+/// Reads batches of `reading.batch` tokens (more when a batch has no place
+/// to stop), so that the batches depend on the tokens alone, wherever they
+/// come from. A batch that reaches a split point ends there if an item
+/// surely starts there, and looks no further than the token after it;
+/// else the split point is passed over. Stops at the end of the tokens,
+/// or where a batch would start at `until` (true then).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "one loop serves the reading in order and the segment read ahead"
+)]
+fn read_batches(
+    reader: &mut Reader,
+    supply: &mut impl Supply,
+    root: FileId,
+    reading: &Reading,
+    splits: &[u32],
+    until: Option<u32>,
+    ahead: &mut dyn ReadAhead,
+    hand_over: &mut dyn FnMut(Piece),
+) -> bool {
+    let written = |t: &PpToken| t.span.file == root && t.expansion.is_none();
+    let batch = reading.batch.max(1);
+    let mut wanted = batch;
+    // The first split point not yet passed.
+    let mut next_split = 0;
     loop {
-        // One token more than the batch tells whether the batch is last.
-        supply.fill(wanted + 1);
-        let pending = supply.pending();
-        let last = pending.len() <= wanted;
-        let window = &pending[..wanted.min(pending.len())];
-        let window_len = window.len();
-        let read = reader.batch(supply.preprocessed(), window, supply.db(), last, hand_over);
-        supply.release(read);
-        if last {
-            break;
+        supply.fill(1, u32::MAX);
+        let written_first = supply.pending().first().filter(|t| written(t));
+        if let Some(first) = written_first.map(|t| t.span.start) {
+            next_split += splits[next_split..].partition_point(|&split| split < first);
+            if splits.get(next_split) == Some(&first) {
+                if until == Some(first) {
+                    return true;
+                }
+                next_split += 1;
+                // Segments read ahead are read inside an aggregate.
+                let nested = !reader.open.borrow().is_empty();
+                if nested && supply.is_plain() {
+                    if let Some(read) = ahead.ready(next_split) {
+                        if supply.skip_plain(read.end, read.tokens) {
+                            ahead.hand_over();
+                            reader.last_site = Some(read.last_site);
+                            continue;
+                        }
+                    }
+                }
+            }
         }
-        wanted = if read == 0 {
-            window_len * 2
-        } else {
-            batch.max(1)
+        // One token more than the batch tells whether the batch is last.
+        let past = splits.get(next_split).copied().unwrap_or(u32::MAX);
+        supply.fill(wanted + 1, past);
+        let pending = supply.pending();
+        let looked_at = &pending[..pending.len().min(wanted + 1)];
+        let mut window_len = looked_at.len().min(wanted);
+        let mut last = pending.len() <= wanted;
+        let mut split_at = None;
+        let mut cut = false;
+        if let Some(&split) = splits.get(next_split) {
+            let reached = looked_at
+                .iter()
+                .position(|t| written(t) && t.span.start >= split);
+            match reached {
+                Some(at) if looked_at[at].span.start != split => {
+                    next_split += 1;
+                    continue;
+                }
+                Some(at) => split_at = Some(at),
+                None => {}
+            }
+            let after = looked_at
+                .iter()
+                .position(|t| written(t) && t.span.start > split);
+            if let Some(after) = after.filter(|&after| after < window_len) {
+                window_len = after + 1;
+                last = false;
+                cut = true;
+            }
+        }
+        let window = &pending[..window_len];
+        let read = reader.batch(
+            supply.preprocessed(),
+            window,
+            supply.db(),
+            last,
+            split_at,
+            hand_over,
+        );
+        supply.release(read);
+        if split_at.is_some_and(|at| read != at) {
+            next_split += 1;
+        }
+        if last && read == window_len {
+            return false;
+        }
+        // No place to stop: a batch twice as long, unless it was the split
+        // point that cut it short (that one is passed over now).
+        wanted = match read {
+            0 if !cut => wanted.saturating_mul(2),
+            0 => wanted,
+            _ => batch,
         };
     }
-    reader.finish(supply.preprocessed(), hand_over)
 }
 
 /// What the parse knows across batches.
@@ -207,6 +340,7 @@ impl Reader {
         tokens: &[PpToken],
         db: &SourceDb,
         last: bool,
+        split: Option<usize>,
         hand_over: &mut dyn FnMut(Piece),
     ) -> usize {
         let kinds = &mut self.kinds;
@@ -223,11 +357,13 @@ impl Reader {
             hand_over: RefCell::new(hand_over),
         };
         let table = std::rc::Rc::new(items::table(&context));
-        if !last {
-            match last_safe_stop(kinds, &table) {
+        match split.filter(|&at| is_safe_stop(kinds, &table, at)) {
+            Some(at) => context.stop.set(at),
+            None if !last => match last_safe_stop(kinds, &table) {
                 Some(stop) => context.stop.set(stop),
                 None => return 0,
-            }
+            },
+            None => {}
         }
         let (read, errors) = items::pieces(&context, table)
             .parse(kinds)
@@ -263,6 +399,12 @@ impl Reader {
         diagnostics.sort_by_key(|d| (d.span.file, d.span.start));
         diagnostics
     }
+}
+
+/// Whether a batch may end before token `at` of `kinds` (see
+/// [`last_safe_stop`]).
+fn is_safe_stop(kinds: &[TokenKind], table: &items::Table<'_>, at: usize) -> bool {
+    at + 2 <= kinds.len() && last_safe_stop(&kinds[..at + 2], table) == Some(at)
 }
 
 /// The last token of `kinds` before which a batch may end: one that

@@ -105,7 +105,9 @@ proptest! {
     fn token_soups_read_the_same_in_batches(
         words in proptest::collection::vec(proptest::sample::select(WORDS), 0..120),
         batch in 1usize..40,
+        unit in 1usize..40,
     ) {
-        common::check_batches(None, words.join(" ").as_bytes(), &[batch])?;
+        let readings = [common::in_batches(&[batch]), common::cut(unit, &[batch])].concat();
+        common::check_readings(None, words.join(" ").as_bytes(), &readings)?;
     }
 }

@@ -104,8 +104,9 @@ impl Preprocessor<'_> {
     /// tokens that are no macro go straight to the output. Stops before the
     /// first token that needs more (a directive, a possible macro name, a
     /// stray character, the token limit) or once `wanted` tokens are
-    /// pending, leaving that token as the next lexeme.
-    pub(crate) fn stream_plain_tokens(&mut self, wanted: usize) {
+    /// pending, leaving that token as the next lexeme; or right after a
+    /// token of the root that starts after `past`.
+    pub(crate) fn stream_plain_tokens(&mut self, wanted: usize, past: u32) {
         if self.batch_pos != self.batch.len() || self.stopped {
             return;
         }
@@ -166,6 +167,10 @@ impl Preprocessor<'_> {
                 span: Span::new(file, token.start, token.end()),
                 expansion: ExpansionId::NONE,
             });
+            if token.start > past && file == self.out.root {
+                resume_at = token.end();
+                break;
+            }
         }
         frame.lexed_to = resume_at;
         frame.at_line_start = at_line_start;

@@ -317,6 +317,13 @@ impl<'a> TokenSource<'a> {
     /// [`TokenSource::pending`] or the input ends; false once every token
     /// has been made.
     pub fn fill(&mut self, count: usize) -> bool {
+        self.fill_to(count, u32::MAX)
+    }
+
+    /// As [`TokenSource::fill`], stopping early once a token written in the
+    /// root file after offset `past` is pending: a reader that ends its
+    /// batch at `past` needs nothing beyond.
+    pub fn fill_to(&mut self, count: usize, past: u32) -> bool {
         // Room for all of them at once: a vector that grows by doubling
         // writes each size into fresh memory and may end with twice the
         // room it needs. When `count` is "all", room for a token per two
@@ -330,7 +337,7 @@ impl<'a> TokenSource<'a> {
             .text
             .len();
         tokens.reserve(count.min(root_bytes / 2).saturating_sub(tokens.len()));
-        self.running = self.running && self.preprocessor.run_until(count);
+        self.running = self.running && self.preprocessor.run_until(count, past);
         self.running
     }
 
@@ -344,6 +351,73 @@ impl<'a> TokenSource<'a> {
         let preprocessor = &mut self.preprocessor;
         preprocessor.out.tokens.drain(..count);
         preprocessor.released += count;
+    }
+
+    /// Whether preprocessing the root's text from here on makes the plain
+    /// tokens of the text, as long as the text holds no directive, stray
+    /// character or unterminated comment: the root is the only file being
+    /// read, outside any `#if` group, and no macro is defined or being
+    /// expanded.
+    pub fn is_plain(&self) -> bool {
+        let preprocessor = &self.preprocessor;
+        let root = preprocessor.out.root;
+        self.running
+            && !preprocessor.stopped
+            && preprocessor.frames.len() == 1
+            && preprocessor.frames[0].file == root
+            && preprocessor.frames[0].conditionals.is_empty()
+            && preprocessor.macros.is_empty()
+            && preprocessor.contexts.is_empty()
+            && preprocessor.pushback.is_none()
+            && preprocessor.isolation == 0
+            && preprocessor
+                .out
+                .tokens
+                .iter()
+                .all(|t| t.span.file == root && t.expansion.is_none())
+    }
+
+    /// Goes on at `to` (a byte offset in the root file, where a token
+    /// starts, the first on its line) as if the root's text up to it had
+    /// been preprocessed and its `tokens` tokens released: for a reader
+    /// that read that text elsewhere, as plain tokens. Does it, and says
+    /// true, only when that is what preprocessing here would have made:
+    /// [`TokenSource::is_plain`], and the token limit leaves room. That the
+    /// text holds no directive, stray character or unterminated comment
+    /// is the other reader's to check. Pending tokens before `to` are
+    /// dropped.
+    pub fn skip_plain(&mut self, to: u32, tokens: usize) -> bool {
+        if !self.is_plain() {
+            return false;
+        }
+        let preprocessor = &mut self.preprocessor;
+        let skipped = preprocessor
+            .out
+            .tokens
+            .partition_point(|t| t.span.start < to);
+        let made = preprocessor.released + tokens + preprocessor.out.tokens.len() - skipped;
+        if made > preprocessor.options.limits.max_expanded_tokens {
+            return false;
+        }
+        preprocessor.out.tokens.drain(..skipped);
+        preprocessor.released += tokens;
+        let frame = &mut preprocessor.frames[0];
+        frame.seen_anything = true;
+        if preprocessor.out.tokens.is_empty() {
+            let waiting = &preprocessor.batch[preprocessor.batch_pos..];
+            match waiting.iter().position(|lexeme| lexeme.start >= to) {
+                Some(first_kept) => preprocessor.batch_pos += first_kept,
+                None => {
+                    preprocessor.batch.clear();
+                    preprocessor.batch_pos = 0;
+                    if frame.lexed_to <= to {
+                        frame.lexed_to = to;
+                        frame.at_line_start = true;
+                    }
+                }
+            }
+        }
+        true
     }
 
     /// Everything made so far but the released tokens: expansions (for
@@ -480,12 +554,12 @@ impl<'a> Preprocessor<'a> {
         }
     }
 
-    /// Preprocesses until at least `count` tokens are pending; false when
-    /// the input has ended.
-    fn run_until(&mut self, count: usize) -> bool {
-        while self.out.tokens.len() < count {
+    /// Preprocesses until at least `count` tokens are pending, or one written
+    /// in the root after offset `past`; false when the input has ended.
+    fn run_until(&mut self, count: usize, past: u32) -> bool {
+        while self.out.tokens.len() < count && !self.made_past(past) {
             if self.pushback.is_none() && self.drop_finished_contexts() {
-                self.stream_plain_tokens(count);
+                self.stream_plain_tokens(count, past);
             }
             match self.next_item() {
                 Item::Token(tok) => {
@@ -501,6 +575,13 @@ impl<'a> Preprocessor<'a> {
             }
         }
         true
+    }
+
+    /// Whether the last token made is written in the root after `past`.
+    fn made_past(&self, past: u32) -> bool {
+        self.out.tokens.last().is_some_and(|t| {
+            t.span.file == self.out.root && t.expansion.is_none() && t.span.start > past
+        })
     }
 
     /// Every token made in this run, released ones included.

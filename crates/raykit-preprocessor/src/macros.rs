@@ -61,6 +61,11 @@ pub(crate) struct MacroTable {
 }
 
 impl MacroTable {
+    /// Whether no macro is defined now.
+    pub fn is_empty(&self) -> bool {
+        self.defined == 0
+    }
+
     /// The slot of `name`, if it has ever been a macro.
     #[inline]
     pub fn slot(&self, name: &str) -> Option<u32> {

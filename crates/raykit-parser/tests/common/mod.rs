@@ -4,9 +4,14 @@
 use std::path::Path;
 
 use proptest::prelude::*;
-use raykit_parser::{ast, parse, parse_in_batches, parse_pieces_in_batches, Parse, TreeBuilder};
+use std::cell::RefCell;
+
+use raykit_parser::{
+    ast, is_read_ahead, parse, parse_in_batches, parse_pieces_in_batches, NothingAhead, Parse,
+    Piece, ReadAhead, ReadSegment, Reading, SegmentReader, TreeBuilder,
+};
 use raykit_preprocessor::{preprocess, DiskLoader, Options, TokenSource};
-use raykit_span::{SourceDb, SourceFile};
+use raykit_span::{FileId, SourceDb, SourceFile};
 
 pub struct Parsed {
     pub parse: Parse,
@@ -69,39 +74,119 @@ pub fn number(expr: &ast::Expr) -> f64 {
     }
 }
 
-/// Parses `bytes` whole, then in batches of each of `batches` tokens, both
-/// from preprocessed tokens and straight from a [`TokenSource`]; fails
-/// unless every batched reading builds the tree of the whole parse, and
-/// the two readings in equal batches report the same errors and leave no
-/// token unread.
-pub fn check_batches(
+/// Readings in one segment, in batches of each of `sizes` tokens.
+pub fn in_batches(sizes: &[usize]) -> Vec<Reading> {
+    sizes
+        .iter()
+        .map(|&batch| Reading {
+            batch,
+            ..Reading::DEFAULT
+        })
+        .collect()
+}
+
+/// Readings of files of any size cut into segments of about `unit` bytes
+/// (a few tokens), in batches of each of `sizes` tokens.
+pub fn cut(unit: usize, sizes: &[usize]) -> Vec<Reading> {
+    sizes
+        .iter()
+        .map(|&batch| Reading {
+            batch,
+            split_files_from: 0,
+            split_unit: unit,
+        })
+        .collect()
+}
+
+/// Parses `bytes` whole, then in each of `readings`: from preprocessed
+/// tokens, straight from a [`TokenSource`], and (for a file cut into
+/// segments) from one taking the segments read ahead ([`ReadHere`]).
+/// Fails unless every reading builds the tree of the whole parse, the
+/// three ways of one reading report the same errors, and none leaves a
+/// token unread. Gives how many segments were taken as read ahead.
+pub fn check_readings(
     path: Option<&Path>,
     bytes: &[u8],
-    batches: &[usize],
-) -> Result<(), TestCaseError> {
+    readings: &[Reading],
+) -> Result<usize, TestCaseError> {
     let file = || SourceFile::from_bytes("scene.ray", path.map(Path::to_path_buf), bytes.to_vec());
     let options = Options::default();
     let mut db = SourceDb::new();
     let root = db.add(file());
     let pre = preprocess(&mut db, root, &options, &DiskLoader);
     let whole = parse(&pre, &db, root);
-    for &batch in batches {
-        let in_batches = parse_in_batches(&pre, &db, root, batch);
-        prop_assert!(in_batches.file == whole.file, "batches of {}", batch);
-        let mut db = SourceDb::new();
-        let root = db.add(file());
-        let mut source = TokenSource::new(&mut db, root, &options, &DiskLoader);
-        let mut tree = TreeBuilder::default();
-        let diagnostics =
-            parse_pieces_in_batches(&mut source, root, batch, &mut |piece| tree.push(piece));
-        prop_assert_eq!(
-            &diagnostics,
-            &in_batches.diagnostics,
-            "batches of {}",
-            batch
-        );
-        prop_assert!(tree.finish() == whole.file, "batches of {}", batch);
-        prop_assert!(source.pending().is_empty(), "batches of {}", batch);
+    let mut taken = 0;
+    for reading in readings {
+        let reading = *reading;
+        let in_batches = parse_in_batches(&pre, &db, root, &reading);
+        prop_assert!(in_batches.file == whole.file, "{:?}", reading);
+        let is_cut = !reading.split_points(&db.get(root).text).is_empty();
+        for read_ahead in [false, true].into_iter().filter(|&r| !r || is_cut) {
+            let mut db = SourceDb::new();
+            let root = db.add(file());
+            let tree = RefCell::new(TreeBuilder::default());
+            let read_ahead_db = db.clone();
+            let mut here = ReadHere::new(&read_ahead_db, root, reading, &tree);
+            let mut source = TokenSource::new(&mut db, root, &options, &DiskLoader);
+            let ahead: &mut dyn ReadAhead = if read_ahead {
+                &mut here
+            } else {
+                &mut NothingAhead
+            };
+            let diagnostics =
+                parse_pieces_in_batches(&mut source, root, &reading, ahead, &mut |piece| {
+                    tree.borrow_mut().push(piece)
+                });
+            taken += here.taken;
+            drop(here);
+            prop_assert_eq!(&diagnostics, &in_batches.diagnostics, "{:?}", reading);
+            prop_assert!(tree.into_inner().finish() == whole.file, "{:?}", reading);
+            prop_assert!(source.pending().is_empty(), "{:?}", reading);
+        }
     }
-    Ok(())
+    Ok(taken)
+}
+
+/// Reads each segment that may be read ahead when it is asked for, on this
+/// thread: the reading a second thread makes, without the thread.
+pub struct ReadHere<'t> {
+    segments: SegmentReader<'t>,
+    pieces: Vec<Piece>,
+    tree: &'t RefCell<TreeBuilder>,
+    /// How many segments were handed over.
+    pub taken: usize,
+}
+
+impl<'t> ReadHere<'t> {
+    pub fn new(
+        db: &'t SourceDb,
+        root: FileId,
+        reading: Reading,
+        tree: &'t RefCell<TreeBuilder>,
+    ) -> Self {
+        ReadHere {
+            segments: SegmentReader::new(db, root, reading),
+            pieces: Vec::new(),
+            tree,
+            taken: 0,
+        }
+    }
+}
+
+impl ReadAhead for ReadHere<'_> {
+    fn ready(&mut self, index: usize) -> Option<ReadSegment> {
+        self.pieces.clear();
+        if !is_read_ahead(index) {
+            return None;
+        }
+        let pieces = &mut self.pieces;
+        self.segments.read(index, &mut |piece| pieces.push(piece))
+    }
+
+    fn hand_over(&mut self) {
+        self.taken += 1;
+        for piece in self.pieces.drain(..) {
+            self.tree.borrow_mut().push(piece);
+        }
+    }
 }

@@ -1,0 +1,292 @@
+//! Reading a large scene on two threads. Its root file is cut, at fixed
+//! places that depend on its text alone, into segments; every reading
+//! (the editor's, `raykit check`'s, on one thread or two) ends a batch at
+//! each cut that falls where an item surely starts, so that all of them
+//! read the same batches and report the same errors. Every second
+//! segment may then be read ahead on another thread ([`read_segment`])
+//! while this one reads the segment before it; the reader here takes the
+//! pieces read ahead ([`ReadAhead`]) instead of reading the segment again,
+//! when that reading is the one it would have made itself.
+//!
+//! The segment read ahead is read as plain tokens of the root's text,
+//! inside an aggregate. That stands in for reading it here only when
+//! nothing in it needs the preprocessor (no directive, no stray
+//! character; no macro defined when it starts, which the token source
+//! knows: [`raykit_preprocessor::TokenSource::skip_plain`]), when it is
+//! inside an aggregate here too, and when its pieces are all whole items
+//! without errors. Anything else, and this reader reads the segment itself.
+
+use raykit_lexer::significant::{significant_tokens, SignificantToken};
+use raykit_lexer::TokenKind;
+use raykit_preprocessor::{ExpansionId, PpToken, Preprocessed};
+use raykit_span::{FileId, SourceDb, Span};
+
+use crate::context::OpenAggregate;
+use crate::{read_batches, Piece, Reader, Supply};
+
+/// How a reading cuts a file and batches its tokens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reading {
+    /// Tokens read at a time (more when a batch has no place to stop).
+    pub batch: usize,
+    /// Root files smaller than this are one segment.
+    pub split_files_from: usize,
+    /// The segments read here are two of these long, those read ahead
+    /// three: the reader here also builds the scene of both.
+    pub split_unit: usize,
+}
+
+impl Reading {
+    /// Each batch builds the grammar's parsers anew (about 130,000
+    /// instructions, 8 a token), and its tokens are held at once: 16,384
+    /// of them take 330 KB, a sliver of a large scene's memory. Segments
+    /// of 32 and 48 KB: the pieces read ahead wait a few hundred kilobytes
+    /// at most, and they stay in memory already touched (larger segments
+    /// measured slower, the second thread zeroing fresh pages for them).
+    pub const DEFAULT: Reading = Reading {
+        batch: 1 << 14,
+        split_files_from: 1 << 20,
+        split_unit: 16 << 10,
+    };
+
+    /// Where the segments of `text` start, but the first (at 0). The last
+    /// segment is always one read here: nothing is read ahead up to the
+    /// end of the file, where the aggregates close.
+    pub fn split_points(&self, text: &str) -> Vec<u32> {
+        let mut points = Vec::new();
+        if text.len() < self.split_files_from {
+            return points;
+        }
+        let bytes = text.as_bytes();
+        let mut at = 0;
+        loop {
+            let units = if is_read_ahead(points.len()) { 3 } else { 2 };
+            at += units * self.split_unit.max(1);
+            // The first character of the next line that is not a blank.
+            let line_end = bytes
+                .get(at..)
+                .and_then(|rest| rest.iter().position(|&b| b == b'\n'));
+            let Some(line_end) = line_end else {
+                break;
+            };
+            at += line_end + 1;
+            while matches!(bytes.get(at), Some(b' ' | b'\t' | b'\r')) {
+                at += 1;
+            }
+            if at >= bytes.len() {
+                break;
+            }
+            points.push(at as u32);
+        }
+        if is_read_ahead(points.len()) {
+            points.pop();
+        }
+        points
+    }
+}
+
+/// Whether segment `index` (0 is the file's first) is one that may be read
+/// ahead on another thread.
+pub fn is_read_ahead(index: usize) -> bool {
+    index % 2 == 1
+}
+
+/// What reading a segment ahead found, for the reader that skips it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReadSegment {
+    /// Its tokens, as the preprocessor would have counted them.
+    pub tokens: usize,
+    /// Where the segment's last token is seen.
+    pub last_site: Span,
+    /// Where the next segment starts.
+    pub end: u32,
+}
+
+/// Segments read on another thread, offered to the reader of the file.
+pub trait ReadAhead {
+    /// Segment `index`, read ahead, if it was and could stand in for
+    /// reading it here. Asked in increasing order of `index`; any segment
+    /// offered before and not handed over is dropped.
+    fn ready(&mut self, index: usize) -> Option<ReadSegment>;
+
+    /// Hands over the pieces of the segment [`ReadAhead::ready`] offered
+    /// last, to wherever this reading's pieces go.
+    fn hand_over(&mut self);
+}
+
+/// The reading without help: every segment is read here.
+pub struct NothingAhead;
+
+impl ReadAhead for NothingAhead {
+    fn ready(&mut self, _index: usize) -> Option<ReadSegment> {
+        None
+    }
+
+    fn hand_over(&mut self) {}
+}
+
+/// Reads the segments of `root` that may be read ahead (see
+/// [`Reading::split_points`]), as plain tokens inside an aggregate; keeps
+/// its buffers from one segment to the next, so that reading them does
+/// not touch new memory each time.
+pub struct SegmentReader<'a> {
+    db: &'a SourceDb,
+    root: FileId,
+    reading: Reading,
+    splits: Vec<u32>,
+    tokens: Vec<PpToken>,
+    kinds: Vec<TokenKind>,
+}
+
+impl<'a> SegmentReader<'a> {
+    pub fn new(db: &'a SourceDb, root: FileId, reading: Reading) -> Self {
+        SegmentReader {
+            db,
+            root,
+            reading,
+            splits: reading.split_points(&db.get(root).text),
+            tokens: Vec::new(),
+            kinds: Vec::new(),
+        }
+    }
+
+    /// The indices of the segments that may be read ahead, in order.
+    pub fn segments(&self) -> impl Iterator<Item = usize> + use<> {
+        (1..self.splits.len()).filter(|&index| is_read_ahead(index))
+    }
+
+    /// Reads segment `index`, giving its pieces to `hand_over`. `None` when
+    /// that reading could not stand in for reading the segment in order:
+    /// its text needs the preprocessor, a piece is not a whole item or has
+    /// an error, or no batch of it ends where the next segment starts.
+    pub fn read(&mut self, index: usize, hand_over: &mut dyn FnMut(Piece)) -> Option<ReadSegment> {
+        let (db, root) = (self.db, self.root);
+        let start = *self.splits.get(index.checked_sub(1)?)?;
+        let end = *self.splits.get(index)?;
+        let mut supply = plain_tokens(db, root, start, std::mem::take(&mut self.tokens));
+        supply.fill(1, start);
+        let mut reader = Reader::new(db, root);
+        reader.kinds = std::mem::take(&mut self.kinds);
+        let unknown = Span::new(root, start, start);
+        reader.open.borrow_mut().push(OpenAggregate {
+            keyword: "",
+            site: unknown,
+            start: unknown,
+            expansion: ExpansionId::NONE,
+        });
+        let starts_there = supply.pending.first().map(|t| t.span.start) == Some(start);
+        let mut whole_items = true;
+        let reached_end = starts_there
+            && read_batches(
+                &mut reader,
+                &mut supply,
+                root,
+                &self.reading,
+                &self.splits,
+                Some(end),
+                &mut NothingAhead,
+                &mut |piece| {
+                    whole_items &= matches!(piece, Piece::Item(_) | Piece::Instance { .. });
+                    hand_over(piece);
+                },
+            );
+        let clean = reached_end && supply.plain && whole_items && reader.diagnostics.is_empty();
+        let read = ReadSegment {
+            tokens: supply.released,
+            last_site: reader.last_site.unwrap_or(unknown),
+            end,
+        };
+        self.kinds = reader.kinds;
+        self.tokens = supply.pending;
+        self.tokens.clear();
+        clean.then_some(read)
+    }
+}
+
+/// The root's tokens from an offset on, as the preprocessor makes them
+/// while no macro is defined, up to the first token it would have to act
+/// on (then `plain` is false).
+struct PlainTokens<'a, I> {
+    db: &'a SourceDb,
+    root: FileId,
+    tokens: I,
+    pending: Vec<PpToken>,
+    released: usize,
+    plain: bool,
+    ended: bool,
+    /// No expansions, no includes: sites are spans.
+    preprocessed: Preprocessed,
+}
+
+/// Plain tokens from `from` on, pending in `buffer` (emptied first).
+fn plain_tokens(
+    db: &SourceDb,
+    root: FileId,
+    from: u32,
+    mut buffer: Vec<PpToken>,
+) -> PlainTokens<'_, impl Iterator<Item = SignificantToken> + '_> {
+    buffer.clear();
+    PlainTokens {
+        db,
+        root,
+        tokens: significant_tokens(&db.get(root).text, from),
+        pending: buffer,
+        released: 0,
+        plain: true,
+        ended: false,
+        preprocessed: Preprocessed {
+            root,
+            ..Preprocessed::default()
+        },
+    }
+}
+
+impl<I: Iterator<Item = SignificantToken>> Supply for PlainTokens<'_, I> {
+    fn fill(&mut self, count: usize, past: u32) {
+        let past_it = |pending: &[PpToken]| pending.last().is_some_and(|t| t.span.start > past);
+        while self.pending.len() < count && !self.ended && !past_it(&self.pending) {
+            let Some(SignificantToken { token, .. }) = self.tokens.next() else {
+                self.ended = true;
+                break;
+            };
+            if matches!(
+                token.kind,
+                TokenKind::Directive | TokenKind::UnterminatedComment | TokenKind::Error
+            ) {
+                self.plain = false;
+                self.ended = true;
+                break;
+            }
+            self.pending.push(PpToken {
+                kind: token.kind,
+                span: Span::new(self.root, token.start, token.end()),
+                expansion: ExpansionId::NONE,
+            });
+        }
+    }
+
+    fn pending(&self) -> &[PpToken] {
+        &self.pending
+    }
+
+    fn release(&mut self, count: usize) {
+        self.pending.drain(..count);
+        self.released += count;
+    }
+
+    fn is_plain(&self) -> bool {
+        false
+    }
+
+    fn skip_plain(&mut self, _to: u32, _tokens: usize) -> bool {
+        false
+    }
+
+    fn preprocessed(&self) -> &Preprocessed {
+        &self.preprocessed
+    }
+
+    fn db(&self) -> &SourceDb {
+        self.db
+    }
+}
