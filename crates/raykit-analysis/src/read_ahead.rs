@@ -1,5 +1,5 @@
 //! The second thread of a one-shot check of a large scene. It reads every
-//! segment that may be read ahead ([`raykit_parser::read_segment`]) while
+//! segment that may be read ahead ([`raykit_parser::SegmentReader`]) while
 //! this thread reads, and builds the scene of, the segments between; this
 //! thread then builds the scene of each segment read ahead from its
 //! pieces, in file order. The pieces go back to the second thread to be

@@ -3,7 +3,7 @@
 //! (the editor's, `raykit check`'s, on one thread or two) ends a batch at
 //! each cut that falls where an item surely starts, so that all of them
 //! read the same batches and report the same errors. Every second
-//! segment may then be read ahead on another thread ([`read_segment`])
+//! segment may then be read ahead on another thread ([`SegmentReader`])
 //! while this one reads the segment before it; the reader here takes the
 //! pieces read ahead ([`ReadAhead`]) instead of reading the segment again,
 //! when that reading is the one it would have made itself.
