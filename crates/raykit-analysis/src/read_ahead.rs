@@ -43,9 +43,6 @@ pub(crate) fn with_second_thread<R>(
     let (finished, segments) = sync_channel::<Segment>(1);
     let (spare, emptied) = channel::<Vec<Piece>>();
     let done = AtomicBool::new(false);
-    // Room for a piece per 16 bytes of a segment (a sphere takes 32): room
-    // not written is not resident.
-    let room = reading.split_unit * 3 / 16;
     std::thread::scope(|scope| {
         let done = &done;
         let second_thread = std::thread::Builder::new().spawn_scoped(scope, move || {
@@ -55,7 +52,9 @@ pub(crate) fn with_second_thread<R>(
                 }
                 let mut pieces = emptied.try_recv().unwrap_or_default();
                 pieces.clear();
-                pieces.reserve(room);
+                // Room for a piece per 16 bytes (a sphere takes 32): room
+                // not written is not resident.
+                pieces.reserve(reading.segment_bytes(index) / 16);
                 let read = segments_ahead.read(index, &mut |piece| pieces.push(piece));
                 if finished
                     .send(Segment {

@@ -105,10 +105,14 @@ trait Supply {
     fn fill(&mut self, count: usize, past: u32);
     fn pending(&self) -> &[PpToken];
     fn release(&mut self, count: usize);
-    /// See [`TokenSource::is_plain`]; false where tokens cannot be skipped.
-    fn is_plain(&self) -> bool;
+    /// See [`TokenSource::is_plain`]; only a token source can skip text.
+    fn is_plain(&self) -> bool {
+        false
+    }
     /// See [`TokenSource::skip_plain`].
-    fn skip_plain(&mut self, to: u32, tokens: usize) -> bool;
+    fn skip_plain(&mut self, _to: u32, _tokens: usize) -> bool {
+        false
+    }
     fn preprocessed(&self) -> &Preprocessed;
     fn db(&self) -> &SourceDb;
 }
@@ -159,14 +163,6 @@ impl Supply for Written<'_> {
 
     fn release(&mut self, count: usize) {
         self.read += count;
-    }
-
-    fn is_plain(&self) -> bool {
-        false
-    }
-
-    fn skip_plain(&mut self, _to: u32, _tokens: usize) -> bool {
-        false
     }
 
     fn preprocessed(&self) -> &Preprocessed {
@@ -221,7 +217,7 @@ fn read_batches(
     ahead: &mut dyn ReadAhead,
     hand_over: &mut dyn FnMut(Piece),
 ) -> bool {
-    let written = |t: &PpToken| t.span.file == root && t.expansion.is_none();
+    let written = |t: &PpToken| t.is_written_in(root);
     let batch = reading.batch.max(1);
     let mut wanted = batch;
     // The first split point not yet passed.

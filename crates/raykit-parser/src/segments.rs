@@ -49,6 +49,12 @@ impl Reading {
         split_unit: 16 << 10,
     };
 
+    /// How long segment `index` is, up to the line start after it.
+    pub fn segment_bytes(&self, index: usize) -> usize {
+        let units = if is_read_ahead(index) { 3 } else { 2 };
+        units * self.split_unit.max(1)
+    }
+
     /// Where the segments of `text` start, but the first (at 0). The last
     /// segment is always one read here: nothing is read ahead up to the
     /// end of the file, where the aggregates close.
@@ -60,8 +66,7 @@ impl Reading {
         let bytes = text.as_bytes();
         let mut at = 0;
         loop {
-            let units = if is_read_ahead(points.len()) { 3 } else { 2 };
-            at += units * self.split_unit.max(1);
+            at += self.segment_bytes(points.len());
             // The first character of the next line that is not a blank.
             let line_end = bytes
                 .get(at..)
@@ -272,14 +277,6 @@ impl<I: Iterator<Item = SignificantToken>> Supply for PlainTokens<'_, I> {
     fn release(&mut self, count: usize) {
         self.pending.drain(..count);
         self.released += count;
-    }
-
-    fn is_plain(&self) -> bool {
-        false
-    }
-
-    fn skip_plain(&mut self, _to: u32, _tokens: usize) -> bool {
-        false
     }
 
     fn preprocessed(&self) -> &Preprocessed {

@@ -54,6 +54,13 @@ pub struct PpToken {
     pub expansion: ExpansionId,
 }
 
+impl PpToken {
+    /// Whether the token is written in `file` itself, not made by a macro.
+    pub fn is_written_in(&self, file: FileId) -> bool {
+        self.span.file == file && self.expansion.is_none()
+    }
+}
+
 /// Index into [`Preprocessed::expansions`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ExpansionId(pub u32);
@@ -374,7 +381,7 @@ impl<'a> TokenSource<'a> {
                 .out
                 .tokens
                 .iter()
-                .all(|t| t.span.file == root && t.expansion.is_none())
+                .all(|t| t.is_written_in(root))
     }
 
     /// Goes on at `to` (a byte offset in the root file, where a token
@@ -579,9 +586,11 @@ impl<'a> Preprocessor<'a> {
 
     /// Whether the last token made is written in the root after `past`.
     fn made_past(&self, past: u32) -> bool {
-        self.out.tokens.last().is_some_and(|t| {
-            t.span.file == self.out.root && t.expansion.is_none() && t.span.start > past
-        })
+        let root = self.out.root;
+        self.out
+            .tokens
+            .last()
+            .is_some_and(|t| t.is_written_in(root) && t.span.start > past)
     }
 
     /// Every token made in this run, released ones included.
