@@ -11,7 +11,7 @@ use raykit_diagnostics::Diagnostic;
 use raykit_parser::{ast, Parse, Reading};
 use raykit_preprocessor::{FileLoader, Preprocessed, TokenSource};
 use raykit_scene::{BuildOptions, SceneBuild, SceneBuilder};
-use raykit_span::{FileId, SourceDb, SourceFile};
+use raykit_span::{FileBytes, FileId, SourceDb, SourceFile};
 
 pub use raykit_preprocessor::{DiskLoader, Limits, Options as PreprocessOptions};
 
@@ -78,7 +78,7 @@ impl Analysis {
 pub fn analyze(
     name: &str,
     path: Option<PathBuf>,
-    bytes: Vec<u8>,
+    bytes: impl Into<FileBytes>,
     options: &AnalysisOptions,
     loader: &dyn FileLoader,
 ) -> Analysis {
@@ -93,13 +93,14 @@ pub fn analyze(
 pub fn analyze_unless(
     name: &str,
     path: Option<PathBuf>,
-    bytes: Vec<u8>,
+    bytes: impl Into<FileBytes>,
     options: &AnalysisOptions,
     loader: &dyn FileLoader,
     cancelled: &dyn Fn() -> bool,
 ) -> Option<Analysis> {
     let mut db = SourceDb::new();
-    let text_bytes = bytes.len();
+    let bytes = bytes.into();
+    let text_bytes = bytes.as_slice().len();
     let root = db.add(SourceFile::from_bytes(name, path, bytes));
     let (mut preprocessed, parse, scene) = if options.keep_syntax {
         let preprocessed =

@@ -18,6 +18,8 @@ use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicI32, AtomicUsize, Ordering};
 
+use raykit_span::FileBytes;
+
 /// The text of the message that names the file size limit and its key.
 pub fn file_size_limit(limit: u64) -> String {
     format!("the file size limit ({limit} bytes, `limits.file-size` in raykit.toml)")
@@ -25,16 +27,29 @@ pub fn file_size_limit(limit: u64) -> String {
 
 /// Reads the scene at `path`, refusing one larger than `limit` bytes
 /// without reading it (a file that grows while it is read is cut off one
-/// byte past the limit, so the refusal still holds).
-pub fn read_scene(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+/// byte past the limit, so the refusal still holds). A large scene's file
+/// is mapped instead of read, when it can be
+/// ([`raykit_span::FileBytes::Mapped`] says why and at what risk).
+pub fn read_scene(path: &Path, limit: u64) -> Result<FileBytes, String> {
     let name = path.display().to_string();
     let cannot_read = |err: io::Error| format!("cannot read {name}: {err}");
     let file = std::fs::File::open(path).map_err(cannot_read)?;
-    let size = file.metadata().map_err(cannot_read)?.len();
+    let metadata = file.metadata().map_err(cannot_read)?;
+    let size = metadata.len();
     if size > limit {
         return Err(too_large(&name, Some(size), limit));
     }
-    read_at_most(file, &name, size, limit)
+    if metadata.is_file() && crate::memory::is_large_scene(size as usize) {
+        crate::memory::prepare_for_scene(size as usize);
+        if let Ok(mapped) = FileBytes::map(&file) {
+            let mapped_size = mapped.as_slice().len() as u64;
+            if mapped_size > limit {
+                return Err(too_large(&name, Some(mapped_size), limit));
+            }
+            return Ok(mapped);
+        }
+    }
+    read_at_most(file, &name, size, limit).map(FileBytes::from)
 }
 
 /// Reads standard input, giving up one byte past `limit` (a pipe has no

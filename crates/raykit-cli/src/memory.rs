@@ -15,6 +15,12 @@ const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
 /// (`raykit_parser::Reading::DEFAULT`).
 const LARGE_SCENE_BYTES: usize = 1 << 20;
 
+/// A scene of this many bytes is large: it is mapped rather than read
+/// (`crate::files::read_scene`), and memory is set up for it.
+pub fn is_large_scene(scene_bytes: usize) -> bool {
+    scene_bytes >= LARGE_SCENE_BYTES
+}
+
 /// Sets the allocator and the kernel up for a scene of `scene_bytes`,
 /// before its bytes are read.
 ///
@@ -34,7 +40,7 @@ const LARGE_SCENE_BYTES: usize = 1 << 20;
 /// all of it resident. Read on two threads, the sphere scene peaked at 30
 /// MB with them and 17 MB without, equally fast (2026-12-22).
 pub fn prepare_for_scene(scene_bytes: usize) {
-    if scene_bytes >= LARGE_SCENE_BYTES {
+    if is_large_scene(scene_bytes) {
         // SAFETY: sets a plain integer option; mimalloc reads it when it
         // next decides whether to purge.
         unsafe { libmimalloc_sys::mi_option_set(MIMALLOC_PURGE_DELAY, 0) };

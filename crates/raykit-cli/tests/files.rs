@@ -483,3 +483,58 @@ fn standard_input_is_read_up_to_the_file_size_limit() {
         );
     }
 }
+
+/// Runs raykit in `dir` with `input` on standard input.
+fn raykit_with_input(args: &[&str], dir: &Path, input: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_raykit"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // raykit reads all of its input before it writes anything.
+    std::io::Write::write_all(&mut child.stdin.take().unwrap(), input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// A scene file of 1 MiB or more is mapped instead of read: `check` and
+/// `fmt` make of it what they make of the same bytes read from standard
+/// input, a Latin-1 byte included.
+#[test]
+fn a_large_scene_file_is_taken_as_its_bytes_on_standard_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scene =
+        b"/* caf\xe9 */\nlight 1 point 0 0 9\nsurface red diffuse 1 0 0\nlist\n".to_vec();
+    let spheres = 42_000;
+    for i in 0..spheres {
+        scene.extend(format!("sphere   red 0.4 {i} 0 0\n").bytes());
+    }
+    scene.extend(b"sphere blu 1 0 0 0\nend\n");
+    assert!(scene.len() >= 1 << 20, "{} bytes", scene.len());
+    std::fs::write(dir.path().join("big.ray"), &scene).unwrap();
+
+    let from_file = raykit(&["check", "big.ray"], dir.path());
+    assert_eq!(from_file.status.code(), Some(1), "{from_file:?}");
+    let report = String::from_utf8_lossy(&from_file.stdout);
+    assert!(report.contains("big.ray:1:7"), "the Latin-1 byte: {report}");
+    let undefined_at = format!("big.ray:{}:8", spheres + 5);
+    assert!(report.contains(&undefined_at), "`blu`: {report}");
+    let from_stdin = raykit_with_input(&["check", "-"], dir.path(), &scene);
+    let stdin_report = String::from_utf8_lossy(&from_stdin.stdout);
+    assert_eq!(report, stdin_report.replace("<stdin>", "big.ray"));
+
+    let formatted = raykit_with_input(&["fmt", "-"], dir.path(), &scene);
+    assert_eq!(formatted.status.code(), Some(0), "{formatted:?}");
+    assert!(
+        formatted.stdout.len() < scene.len(),
+        "fmt - tidies the spaces"
+    );
+    let in_place = raykit(&["fmt", "big.ray"], dir.path());
+    assert_eq!(in_place.status.code(), Some(0), "{in_place:?}");
+    assert_eq!(
+        std::fs::read(dir.path().join("big.ray")).unwrap(),
+        formatted.stdout
+    );
+}

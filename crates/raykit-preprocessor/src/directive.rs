@@ -1,7 +1,5 @@
 //! Directive lines: `#define`, `#include`, the `#if` family and the rest.
 
-use std::sync::Arc;
-
 use raykit_diagnostics::Diagnostic;
 use raykit_lexer::{lex, TokenKind};
 use raykit_span::{FileId, SourceText, Span};
@@ -64,7 +62,7 @@ impl Preprocessor<'_> {
             return;
         };
         let file = frame.file;
-        let text = Arc::clone(&frame.text);
+        let text = frame.text.clone();
         let (end, open_comment) = scan::directive_end(&text, lexeme.start as usize);
         frame.lexed_to = end as u32;
         frame.at_line_start = false;

@@ -31,7 +31,6 @@ mod scan;
 
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use raykit_diagnostics::Diagnostic;
 pub use raykit_lexer::TokenKind;
@@ -824,7 +823,7 @@ impl<'a> Preprocessor<'a> {
 
     fn push_frame(&mut self, file: FileId, include: Option<usize>) {
         debug_assert!(self.batch_pos == self.batch.len());
-        let text: SourceText = Arc::clone(&self.db.get(file).text);
+        let text: SourceText = self.db.get(file).text.clone();
         self.frames.push(FileFrame::new(file, text, include));
     }
 }

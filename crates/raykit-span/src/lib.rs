@@ -80,11 +80,90 @@ pub struct InvalidByte {
     pub byte: u8,
 }
 
-/// A file's text, shared by the stages that read it. A `String` in an
-/// `Arc` rather than an `Arc<str>`: making an `Arc<str>` of the text just
-/// read copies all of it, and a scene's text is the largest thing raykit
-/// reads (3.2 MB of new pages for the sphere benchmark scene).
-pub type SourceText = Arc<String>;
+/// A file's bytes as they were loaded: read into memory, or, for a large
+/// scene read once, the file's pages mapped.
+pub enum FileBytes {
+    Read(Vec<u8>),
+    /// Reading a file copies it into memory the process has not touched
+    /// yet, which the kernel first fills with zeros: for the 3.2 MB sphere
+    /// benchmark scene 4 ms of a 57 ms check, against under 1 ms to map it.
+    /// The price: a file cut short while it is mapped ends the process
+    /// (SIGBUS), which a check of a large scene accepts, as ripgrep does.
+    Mapped(memmap2::Mmap),
+}
+
+impl FileBytes {
+    /// Maps `file`, with every page made present at once (one system
+    /// call instead of a page fault every 4 KiB).
+    pub fn map(file: &std::fs::File) -> std::io::Result<FileBytes> {
+        // SAFETY: the mapping is read-only and private; the file changing
+        // while it is read is the accepted risk described on `Mapped`.
+        unsafe { memmap2::MmapOptions::new().populate().map(file) }.map(FileBytes::Mapped)
+    }
+
+    pub fn as_slice(&self) -> &[u8] {
+        match self {
+            FileBytes::Read(bytes) => bytes,
+            FileBytes::Mapped(map) => map,
+        }
+    }
+}
+
+impl From<Vec<u8>> for FileBytes {
+    fn from(bytes: Vec<u8>) -> Self {
+        FileBytes::Read(bytes)
+    }
+}
+
+/// A file's text, shared by the stages that read it: a `String`, or
+/// mapped bytes known to be UTF-8. Never an `Arc<str>` made of text just
+/// read: that copies all of it, and a scene's text is the largest thing
+/// raykit reads.
+#[derive(Clone)]
+pub struct SourceText(Arc<TextStorage>);
+
+enum TextStorage {
+    Owned(String),
+    /// Checked to be UTF-8 when it was made.
+    Mapped(memmap2::Mmap),
+}
+
+impl SourceText {
+    /// `map`'s bytes as text, if they are UTF-8.
+    fn from_map(map: memmap2::Mmap) -> Result<SourceText, memmap2::Mmap> {
+        if std::str::from_utf8(&map).is_ok() {
+            Ok(SourceText(Arc::new(TextStorage::Mapped(map))))
+        } else {
+            Err(map)
+        }
+    }
+}
+
+impl From<String> for SourceText {
+    fn from(text: String) -> Self {
+        SourceText(Arc::new(TextStorage::Owned(text)))
+    }
+}
+
+impl std::ops::Deref for SourceText {
+    type Target = str;
+
+    #[inline]
+    fn deref(&self) -> &str {
+        match &*self.0 {
+            TextStorage::Owned(text) => text,
+            // SAFETY: checked to be UTF-8 in `from_map`; the mapping is
+            // read-only.
+            TextStorage::Mapped(map) => unsafe { std::str::from_utf8_unchecked(map) },
+        }
+    }
+}
+
+impl fmt::Debug for SourceText {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&**self, f)
+    }
+}
 
 /// One loaded file. Its text is always valid UTF-8 with the same byte
 /// offsets as the bytes on disk: each invalid byte is replaced by one `?`
@@ -109,22 +188,39 @@ impl SourceFile {
         SourceFile {
             name: name.into(),
             path,
-            text: Arc::new(text.into()),
+            text: SourceText::from(text.into()),
             invalid_bytes: Vec::new(),
             lines: OnceLock::new(),
         }
     }
 
-    pub fn from_bytes(name: impl Into<String>, path: Option<PathBuf>, bytes: Vec<u8>) -> Self {
-        match String::from_utf8(bytes) {
-            Ok(text) => Self::from_text(name, path, text),
-            Err(err) => {
-                let (text, invalid) = replace_invalid_utf8(err.as_bytes());
-                let mut file = Self::from_text(name, path, text);
-                file.invalid_bytes = invalid;
-                file
-            }
-        }
+    pub fn from_bytes(
+        name: impl Into<String>,
+        path: Option<PathBuf>,
+        bytes: impl Into<FileBytes>,
+    ) -> Self {
+        let invalid = match bytes.into() {
+            FileBytes::Read(bytes) => match String::from_utf8(bytes) {
+                Ok(text) => return Self::from_text(name, path, text),
+                Err(err) => err.into_bytes(),
+            },
+            FileBytes::Mapped(map) => match SourceText::from_map(map) {
+                Ok(text) => {
+                    return SourceFile {
+                        name: name.into(),
+                        path,
+                        text,
+                        invalid_bytes: Vec::new(),
+                        lines: OnceLock::new(),
+                    }
+                }
+                Err(map) => map.to_vec(),
+            },
+        };
+        let (text, invalid) = replace_invalid_utf8(&invalid);
+        let mut file = Self::from_text(name, path, text);
+        file.invalid_bytes = invalid;
+        file
     }
 
     /// The original bytes: the text with every replaced byte put back.
@@ -357,6 +453,32 @@ mod tests {
             }]
         );
         assert_eq!(file.original_bytes(), b"/* caf\xe9 */ sphere");
+    }
+
+    /// The same file, mapped and read, whether its bytes are UTF-8 or not.
+    #[test]
+    fn mapped_bytes_load_as_read_bytes_do() {
+        let dir = std::env::temp_dir().join(format!("raykit-span-map-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, bytes) in [
+            ("valid.ray", "/* café */ sphere 1 0 0 0\n".as_bytes()),
+            ("latin1.ray", b"/* caf\xe9 */ sphere\n\xff".as_slice()),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).unwrap();
+            let mapped = FileBytes::map(&std::fs::File::open(&path).unwrap()).unwrap();
+            assert!(matches!(mapped, FileBytes::Mapped(_)));
+            assert_eq!(mapped.as_slice(), bytes);
+            let from_map = SourceFile::from_bytes(name, None, mapped);
+            let from_read = SourceFile::from_bytes(name, None, bytes.to_vec());
+            assert_eq!(&*from_map.text, &*from_read.text);
+            assert_eq!(from_map.invalid_bytes, from_read.invalid_bytes);
+            assert_eq!(from_map.original_bytes(), bytes);
+            let clone = from_map.text.clone();
+            drop(from_map);
+            assert_eq!(&*clone, &*from_read.text, "a clone keeps the mapping");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
