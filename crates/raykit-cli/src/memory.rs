@@ -9,10 +9,10 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 /// the Rust bindings do not name it).
 const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
 
-/// From this size on a scene is read with freed memory given back at
-/// once, and on 4 KiB pages: the size from which raykit-parser cuts a root
-/// file into segments that a check reads on two threads
-/// (`raykit_parser::Reading::DEFAULT`).
+/// From this size on a scene file is mapped rather than read, and the
+/// check runs with freed memory given back at once and on 4 KiB pages:
+/// the size from which raykit-parser cuts a root file into segments that
+/// a check reads on two threads (`raykit_parser::Reading::DEFAULT`).
 const LARGE_SCENE_BYTES: usize = 1 << 20;
 
 /// A scene of this many bytes is large: it is mapped rather than read
