@@ -47,6 +47,7 @@ pub struct PreprocessArgs {
 }
 
 fn main() -> ExitCode {
+    memory::set_up();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(err) => {

@@ -10,9 +10,9 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
 
 /// From this size on a scene file is mapped rather than read, and the
-/// check runs with freed memory given back at once and on 4 KiB pages:
-/// the size from which raykit-parser cuts a root file into segments that
-/// a check reads on two threads (`raykit_parser::Reading::DEFAULT`).
+/// check runs with freed memory given back at once: the size from which
+/// raykit-parser cuts a root file into segments that a check reads on two
+/// threads (`raykit_parser::Reading::DEFAULT`).
 const LARGE_SCENE_BYTES: usize = 1 << 20;
 
 /// A scene of this many bytes is large: it is mapped rather than read
@@ -33,19 +33,26 @@ pub fn is_large_scene(scene_bytes: usize) -> bool {
 /// scenes giving pages back costs time and saves nothing that matters (a
 /// folder of 1,000 of them made 2,566 `madvise` calls), so only a scene of
 /// [`LARGE_SCENE_BYTES`] or more turns it on, for the rest of the run.
-///
-/// Transparent huge pages, which made a one-thread check faster (fewer
-/// page faults), make a two-thread one only larger: each thread's memory
-/// lies in regions of its own, and the first touch of a 2 MiB region makes
-/// all of it resident. Read on two threads, the sphere scene peaked at 30
-/// MB with them and 17 MB without, equally fast (2026-12-22).
 pub fn prepare_for_scene(scene_bytes: usize) {
     if is_large_scene(scene_bytes) {
         // SAFETY: sets a plain integer option; mimalloc reads it when it
         // next decides whether to purge.
         unsafe { libmimalloc_sys::mi_option_set(MIMALLOC_PURGE_DELAY, 0) };
-        // SAFETY: integer arguments only; it changes how the kernel backs
-        // this process's later page faults, nothing Rust relies on.
-        unsafe { libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0) };
     }
+}
+
+/// Runs every command on 4 KiB pages. mimalloc asks for transparent huge
+/// pages for its memory unless built without (its `no_thp` feature, which
+/// this crate turns on): where the kernel grants them on request only
+/// (`madvise`, as here), even a one-line check then zeroed a 2 MiB page
+/// at start-up. Side by side (2026-12-22, bench of `raykit check`), 4 KiB
+/// pages made a folder of 1,000 scenes peak at 7 MB instead of 24 and one
+/// of 10,000 at 11 MB instead of 33, the sphere scene 18 MB instead of 21,
+/// and none slower; on two threads each thread's memory fills 2 MiB
+/// regions of its own. The `prctl` does the same where the kernel gives
+/// huge pages unasked (`always`), for what is allocated from here on.
+pub fn set_up() {
+    // SAFETY: integer arguments only; it changes how the kernel backs
+    // this process's later page faults, nothing Rust relies on.
+    unsafe { libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0) };
 }
