@@ -41,6 +41,7 @@ pub fn read_scene(path: &Path, limit: u64) -> Result<FileBytes, String> {
     }
     if metadata.is_file() && crate::memory::is_large_scene(size as usize) {
         crate::memory::prepare_for_scene(size as usize);
+        report_files_cut_short();
         if let Ok(mapped) = FileBytes::map(&file) {
             let mapped_size = mapped.as_slice().len() as u64;
             if mapped_size > limit {
@@ -50,6 +51,33 @@ pub fn read_scene(path: &Path, limit: u64) -> Result<FileBytes, String> {
         }
     }
     read_at_most(file, &name, size, limit).map(FileBytes::from)
+}
+
+/// A mapped file that another program cuts short while it is read loses
+/// its pages, and the next read of one raises SIGBUS. This turns that
+/// crash into a message and exit status 2 (a file that cannot be read).
+/// Nothing is left half written: a mapped file is only ever read while
+/// its scene is analysed, before any write begins.
+fn report_files_cut_short() {
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        let handler: extern "C" fn(c_int) = on_bus_error;
+        // SAFETY: `on_bus_error` calls only `write` and `_exit`, both
+        // async-signal-safe.
+        unsafe {
+            libc::signal(libc::SIGBUS, handler as libc::sighandler_t);
+        }
+    });
+}
+
+extern "C" fn on_bus_error(_signum: c_int) {
+    const MESSAGE: &[u8] =
+        b"error: a scene file was cut short by another program while raykit read it; nothing was written\n";
+    // SAFETY: both are async-signal-safe; the process ends here.
+    unsafe {
+        libc::write(libc::STDERR_FILENO, MESSAGE.as_ptr().cast(), MESSAGE.len());
+        libc::_exit(2)
+    }
 }
 
 /// Reads standard input, giving up one byte past `limit` (a pipe has no

@@ -538,3 +538,45 @@ fn a_large_scene_file_is_taken_as_its_bytes_on_standard_input() {
         formatted.stdout
     );
 }
+
+/// A mapped scene file cut short while it is checked ends the check with
+/// a message and exit status 2, never with a signal.
+#[test]
+fn a_large_scene_file_cut_short_while_checked_is_an_error_not_a_crash() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("big.ray");
+    let scene =
+        "light 1 point 0 0 9\nlist\n".to_owned() + &"sphere 1 0 0 0\n".repeat(200_000) + "end\n";
+    let mut cut_while_read = 0;
+    for delay_ms in [100, 50, 200, 25, 400] {
+        std::fs::write(&path, &scene).unwrap();
+        let child = Command::new(env!("CARGO_BIN_EXE_raykit"))
+            .args(["check", "big.ray"])
+            .current_dir(dir.path())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .unwrap()
+            .set_len(0)
+            .unwrap();
+        let output = child.wait_with_output().unwrap();
+        let code = output.status.code();
+        assert!(code.is_some(), "ended by a signal: {output:?}");
+        if code == Some(2) {
+            assert!(
+                stderr(&output).contains("a scene file was cut short"),
+                "{output:?}"
+            );
+            cut_while_read += 1;
+        }
+    }
+    assert!(
+        cut_while_read > 0,
+        "no run was cut short while it read the file"
+    );
+}

@@ -87,8 +87,8 @@ pub enum FileBytes {
     /// Reading a file copies it into memory the process has not touched
     /// yet, which the kernel first fills with zeros: for the 3.2 MB sphere
     /// benchmark scene 4 ms of a 57 ms check, against under 1 ms to map it.
-    /// The price: a file cut short while it is mapped ends the process
-    /// (SIGBUS), which a check of a large scene accepts, as ripgrep does.
+    /// The price: a file cut short while it is mapped raises SIGBUS when
+    /// a lost page is read; the binary turns that into an error message.
     Mapped(memmap2::Mmap),
 }
 
@@ -97,7 +97,7 @@ impl FileBytes {
     /// call instead of a page fault every 4 KiB).
     pub fn map(file: &std::fs::File) -> std::io::Result<FileBytes> {
         // SAFETY: the mapping is read-only and private; the file changing
-        // while it is read is the accepted risk described on `Mapped`.
+        // while it is read is the risk described on `Mapped`.
         unsafe { memmap2::MmapOptions::new().populate().map(file) }.map(FileBytes::Mapped)
     }
 
