@@ -12,7 +12,6 @@ use raykit_analysis::{analyze, Analysis, AnalysisOptions, DiskLoader};
 use raykit_config::{ConfigError, LoadedConfig};
 use raykit_diagnostics::{Diagnostic, Renderer};
 use raykit_lint::LintSettings;
-use raykit_span::FileBytes;
 use rayon::prelude::*;
 
 use crate::report::{self, FileFindings, Finding, Summary};
@@ -323,7 +322,7 @@ fn check_one(
     };
     let limit = settings.options.preprocess.limits.max_file_size;
     let bytes = match (stdin, &path) {
-        (true, _) => crate::files::read_stdin(limit).map(FileBytes::from),
+        (true, _) => crate::files::read_stdin(limit),
         (false, Some(file)) => crate::files::read_scene(file, limit),
         (false, None) => return outcome,
     };

@@ -39,8 +39,9 @@ pub fn read_scene(path: &Path, limit: u64) -> Result<FileBytes, String> {
     if size > limit {
         return Err(too_large(&name, Some(size), limit));
     }
+    // Memory is set up for the scene's size before its bytes land in it.
+    crate::memory::prepare_for_scene(size as usize);
     if metadata.is_file() && crate::memory::is_large_scene(size as usize) {
-        crate::memory::prepare_for_scene(size as usize);
         report_files_cut_short();
         if let Ok(mapped) = FileBytes::map(&file) {
             let mapped_size = mapped.as_slice().len() as u64;
@@ -82,8 +83,11 @@ extern "C" fn on_bus_error(_signum: c_int) {
 
 /// Reads standard input, giving up one byte past `limit` (a pipe has no
 /// size to look at first).
-pub fn read_stdin(limit: u64) -> Result<Vec<u8>, String> {
-    read_at_most(io::stdin().lock(), "standard input", 0, limit)
+pub fn read_stdin(limit: u64) -> Result<FileBytes, String> {
+    let bytes = read_at_most(io::stdin().lock(), "standard input", 0, limit)?;
+    // A pipe tells its size only once read.
+    crate::memory::prepare_for_scene(bytes.len());
+    Ok(bytes.into())
 }
 
 fn read_at_most(
@@ -92,19 +96,11 @@ fn read_at_most(
     expected: u64,
     limit: u64,
 ) -> Result<Vec<u8>, String> {
-    // Memory is set up for the scene's size before its bytes land in it;
-    // a pipe tells its size only once read.
-    if expected > 0 {
-        crate::memory::prepare_for_scene(expected as usize);
-    }
     let mut bytes = Vec::with_capacity(expected as usize);
     source
         .take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(|err| format!("cannot read {name}: {err}"))?;
-    if expected == 0 {
-        crate::memory::prepare_for_scene(bytes.len());
-    }
     if bytes.len() as u64 > limit {
         return Err(too_large(name, None, limit));
     }

@@ -102,10 +102,7 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
     let config = config_for(&located_at)?;
     let limit = config.preprocess_limits().max_file_size;
     let (name, bytes) = if from_stdin {
-        (
-            "<stdin>".to_owned(),
-            crate::files::read_stdin(limit)?.into(),
-        )
+        ("<stdin>".to_owned(), crate::files::read_stdin(limit)?)
     } else {
         let bytes = crate::files::read_scene(path, limit)?;
         (path.display().to_string(), bytes)

@@ -556,6 +556,20 @@ pub struct Token {
 }
 
 impl Token {
+    /// The token logos found at `range` of a text that starts at `base`.
+    #[inline]
+    pub(crate) fn lexed(
+        kind: Result<TokenKind, ()>,
+        range: std::ops::Range<usize>,
+        base: u32,
+    ) -> Token {
+        Token {
+            kind: kind.unwrap_or(TokenKind::Error),
+            start: base + range.start as u32,
+            len: (range.end - range.start) as u32,
+        }
+    }
+
     pub fn end(&self) -> u32 {
         self.start + self.len
     }
@@ -571,11 +585,7 @@ impl Token {
 pub fn lex(text: &str, base: u32) -> impl Iterator<Item = Token> + '_ {
     TokenKind::lexer(text)
         .spanned()
-        .map(move |(kind, range)| Token {
-            kind: kind.unwrap_or(TokenKind::Error),
-            start: base + range.start as u32,
-            len: (range.end - range.start) as u32,
-        })
+        .map(move |(kind, range)| Token::lexed(kind, range, base))
 }
 
 /// All tokens of `text`, trivia included: the lossless view for the

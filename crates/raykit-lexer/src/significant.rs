@@ -56,8 +56,8 @@ impl Iterator for SignificantTokens<'_> {
     #[inline]
     fn next(&mut self) -> Option<SignificantToken> {
         loop {
-            let kind = self.lexer.next()?.unwrap_or(TokenKind::Error);
-            match kind {
+            let token = Token::lexed(self.lexer.next()?, self.lexer.span(), self.base);
+            match token.kind {
                 TokenKind::Whitespace | TokenKind::Comment => continue,
                 TokenKind::Newline => {
                     self.after_line_break = true;
@@ -65,12 +65,6 @@ impl Iterator for SignificantTokens<'_> {
                 }
                 _ => {}
             }
-            let range = self.lexer.span();
-            let token = Token {
-                kind,
-                start: self.base + range.start as u32,
-                len: (range.end - range.start) as u32,
-            };
             let after_line_break = std::mem::take(&mut self.after_line_break);
             self.skip_blanks();
             return Some(SignificantToken {

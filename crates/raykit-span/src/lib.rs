@@ -185,10 +185,14 @@ impl SourceFile {
         path: Option<PathBuf>,
         text: impl Into<String>,
     ) -> Self {
+        Self::with_text(name, path, SourceText::from(text.into()))
+    }
+
+    fn with_text(name: impl Into<String>, path: Option<PathBuf>, text: SourceText) -> Self {
         SourceFile {
             name: name.into(),
             path,
-            text: SourceText::from(text.into()),
+            text,
             invalid_bytes: Vec::new(),
             lines: OnceLock::new(),
         }
@@ -205,15 +209,7 @@ impl SourceFile {
                 Err(err) => err.into_bytes(),
             },
             FileBytes::Mapped(map) => match SourceText::from_map(map) {
-                Ok(text) => {
-                    return SourceFile {
-                        name: name.into(),
-                        path,
-                        text,
-                        invalid_bytes: Vec::new(),
-                        lines: OnceLock::new(),
-                    }
-                }
+                Ok(text) => return Self::with_text(name, path, text),
                 Err(map) => map.to_vec(),
             },
         };
