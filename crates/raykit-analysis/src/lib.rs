@@ -27,7 +27,7 @@ pub struct AnalysisOptions {
     /// [`BuildOptions::record_every_use`]).
     pub keep_syntax: bool,
     /// How the parser batches tokens and cuts a large file into segments,
-    /// every second one of which a one-shot check reads on a second thread.
+    /// which a one-shot check shares out between two threads.
     pub reading: Reading,
 }
 

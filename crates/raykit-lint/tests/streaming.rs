@@ -42,8 +42,8 @@ fn reading_piece_by_piece_finds_what_a_full_analysis_finds() {
             analyze_path(&path, &options).unwrap()
         };
         let full = analyze(true, Reading::DEFAULT);
-        // Cut into segments of a few lines, every second one read on a
-        // second thread where it can be.
+        // Cut into segments of a few lines, shared out between two threads
+        // where they can be.
         let tiny_segments = Reading {
             split_files_from: 0,
             split_unit: 48,

@@ -26,9 +26,7 @@ use raykit_span::{FileId, SourceDb, Span};
 
 use crate::context::{OpenAggregate, TokenContext};
 pub use crate::pieces::{Closing, Opening, Piece};
-pub use crate::segments::{
-    is_read_ahead, NothingAhead, ReadAhead, ReadSegment, Reading, SegmentReader,
-};
+pub use crate::segments::{NothingAhead, ReadAhead, ReadSegment, Reading, SegmentReader};
 pub use crate::tree::{TreeBuilder, MAX_PARSED_NESTING};
 
 /// The syntax tree of one preprocessed file, and its syntax errors.

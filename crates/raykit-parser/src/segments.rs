@@ -2,11 +2,12 @@
 //! places that depend on its text alone, into segments; every reading
 //! (the editor's, `raykit check`'s, on one thread or two) ends a batch at
 //! each cut that falls where an item surely starts, so that all of them
-//! read the same batches and report the same errors. Every second
-//! segment may then be read ahead on another thread ([`SegmentReader`])
-//! while this one reads the segment before it; the reader here takes the
-//! pieces read ahead ([`ReadAhead`]) instead of reading the segment again,
-//! when that reading is the one it would have made itself.
+//! read the same batches and report the same errors. Any segment but the
+//! first and the last may then be read ahead ([`SegmentReader`]), on
+//! another thread or this one, while the reader in order reads another;
+//! that reader takes the pieces read ahead ([`ReadAhead`]) instead of
+//! reading the segment again, when that reading is the one it would have
+//! made itself.
 //!
 //! The segment read ahead is read as plain tokens of the root's text,
 //! inside an aggregate. That stands in for reading it here only when
@@ -31,8 +32,7 @@ pub struct Reading {
     pub batch: usize,
     /// Root files smaller than this are one segment.
     pub split_files_from: usize,
-    /// The segments read here are two of these long, those read ahead
-    /// three: the reader here also builds the scene of both.
+    /// How long a segment is, up to the next line start.
     pub split_unit: usize,
 }
 
@@ -40,24 +40,25 @@ impl Reading {
     /// Each batch builds the grammar's parsers anew (about 130,000
     /// instructions, 8 a token), and its tokens are held at once: 16,384
     /// of them take 330 KB, a sliver of a large scene's memory. Segments
-    /// of 32 and 48 KB: the pieces read ahead wait a few hundred kilobytes
-    /// at most, and they stay in memory already touched (larger segments
-    /// measured slower, the second thread zeroing fresh pages for them).
+    /// of 32 KB: the pieces read ahead wait a few hundred kilobytes at
+    /// most, and they stay in memory already touched (larger segments
+    /// measured slower, the second thread zeroing fresh pages for them),
+    /// while a segment is still many times the cost of building a batch's
+    /// parsers.
     pub const DEFAULT: Reading = Reading {
         batch: 1 << 14,
         split_files_from: 1 << 20,
-        split_unit: 16 << 10,
+        split_unit: 32 << 10,
     };
 
-    /// How long segment `index` is, up to the line start after it.
-    pub fn segment_bytes(&self, index: usize) -> usize {
-        let units = if is_read_ahead(index) { 3 } else { 2 };
-        units * self.split_unit.max(1)
+    /// How long a segment is, up to the line start after it.
+    pub fn segment_bytes(&self) -> usize {
+        self.split_unit.max(1)
     }
 
     /// Where the segments of `text` start, but the first (at 0). The last
-    /// segment is always one read here: nothing is read ahead up to the
-    /// end of the file, where the aggregates close.
+    /// segment is never read ahead: it reaches the end of the file, where
+    /// the aggregates close.
     pub fn split_points(&self, text: &str) -> Vec<u32> {
         let mut points = Vec::new();
         if text.len() < self.split_files_from {
@@ -66,7 +67,7 @@ impl Reading {
         let bytes = text.as_bytes();
         let mut at = 0;
         loop {
-            at += self.segment_bytes(points.len());
+            at += self.segment_bytes();
             // The first character of the next line that is not a blank.
             let line_end = bytes
                 .get(at..)
@@ -83,17 +84,8 @@ impl Reading {
             }
             points.push(at as u32);
         }
-        if is_read_ahead(points.len()) {
-            points.pop();
-        }
         points
     }
-}
-
-/// Whether segment `index` (0 is the file's first) is one that may be read
-/// ahead on another thread.
-pub fn is_read_ahead(index: usize) -> bool {
-    index % 2 == 1
 }
 
 /// What reading a segment ahead found, for the reader that skips it.
@@ -107,7 +99,7 @@ pub struct ReadSegment {
     pub end: u32,
 }
 
-/// Segments read on another thread, offered to the reader of the file.
+/// Segments read ahead, offered to the reader of the file in order.
 pub trait ReadAhead {
     /// Segment `index`, read ahead, if it was and could stand in for
     /// reading it here. Asked in increasing order of `index`; any segment
@@ -155,9 +147,10 @@ impl<'a> SegmentReader<'a> {
         }
     }
 
-    /// The indices of the segments that may be read ahead, in order.
-    pub fn segments(&self) -> impl Iterator<Item = usize> + use<> {
-        (1..self.splits.len()).filter(|&index| is_read_ahead(index))
+    /// The indices of the segments that may be read ahead, in order: all
+    /// but the first and the last (0 is the first).
+    pub fn segments(&self) -> std::ops::Range<usize> {
+        1..self.splits.len()
     }
 
     /// Reads segment `index`, giving its pieces to `hand_over`. `None` when

@@ -7,8 +7,8 @@ use proptest::prelude::*;
 use std::cell::RefCell;
 
 use raykit_parser::{
-    ast, is_read_ahead, parse, parse_in_batches, parse_pieces_in_batches, NothingAhead, Parse,
-    Piece, ReadAhead, ReadSegment, Reading, SegmentReader, TreeBuilder,
+    ast, parse, parse_in_batches, parse_pieces_in_batches, NothingAhead, Parse, Piece, ReadAhead,
+    ReadSegment, Reading, SegmentReader, TreeBuilder,
 };
 use raykit_preprocessor::{preprocess, DiskLoader, Options, TokenSource};
 use raykit_span::{FileId, SourceDb, SourceFile};
@@ -147,8 +147,8 @@ pub fn check_readings(
     Ok(taken)
 }
 
-/// Reads each segment that may be read ahead when it is asked for, on this
-/// thread: the reading a second thread makes, without the thread.
+/// Reads each segment when it is asked for, on this thread: the reading
+/// made ahead, on either thread of a check, without the threads.
 pub struct ReadHere<'t> {
     segments: SegmentReader<'t>,
     pieces: Vec<Piece>,
@@ -176,9 +176,6 @@ impl<'t> ReadHere<'t> {
 impl ReadAhead for ReadHere<'_> {
     fn ready(&mut self, index: usize) -> Option<ReadSegment> {
         self.pieces.clear();
-        if !is_read_ahead(index) {
-            return None;
-        }
         let pieces = &mut self.pieces;
         self.segments.read(index, &mut |piece| pieces.push(piece))
     }
