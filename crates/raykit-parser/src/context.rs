@@ -40,14 +40,17 @@ pub(crate) struct TokenContext<'a> {
 }
 
 impl<'a> TokenContext<'a> {
+    #[inline]
     pub fn text(&self, index: usize) -> &'a str {
         self.db.text(self.tokens[index].span)
     }
 
+    #[inline]
     pub fn kind(&self, index: usize) -> Option<TokenKind> {
         self.tokens.get(index).map(|t| t.kind)
     }
 
+    #[inline]
     pub fn site(&self, index: usize) -> Span {
         match self.tokens.get(index) {
             Some(token) => self.pre.site(token),
@@ -56,6 +59,7 @@ impl<'a> TokenContext<'a> {
     }
 
     /// The source span of a range of token indices.
+    #[inline]
     pub fn span(&self, range: SimpleSpan) -> Span {
         if range.end > range.start {
             self.site(range.start).join(self.site(range.end - 1))
@@ -65,6 +69,7 @@ impl<'a> TokenContext<'a> {
         }
     }
 
+    #[inline]
     pub fn number(&self, index: usize) -> f64 {
         crate::number::value(self.db.bytes(self.tokens[index].span))
     }

@@ -129,11 +129,17 @@ pub struct Preprocessed {
 impl Preprocessed {
     /// Where the user sees a token: its own span for written tokens; for
     /// macro output, the site of the outermost expansion.
+    #[inline]
     pub fn site(&self, token: &PpToken) -> Span {
         // Nearly every token is written text: skip the chain walk.
         if token.expansion.is_none() {
             return token.span;
         }
+        self.expansion_site(token)
+    }
+
+    #[inline(never)]
+    fn expansion_site(&self, token: &PpToken) -> Span {
         self.expansion_chain(token.expansion)
             .last()
             .map_or(token.span, |outermost| outermost.site)

@@ -119,7 +119,18 @@ impl Builder {
     }
 
     /// A number where rayshade needs a constant (`Expr` in GRAMMAR.md).
+    /// Inlined for the common case, a finite literal: a large scene's
+    /// numbers are nearly all of them.
+    #[inline]
     pub(crate) fn number(&mut self, expr: &ast::Expr, what: &str) -> f64 {
+        match literal(expr) {
+            Some(value) if value.is_finite() => value,
+            _ => self.number_out_of_line(expr, what),
+        }
+    }
+
+    #[inline(never)]
+    fn number_out_of_line(&mut self, expr: &ast::Expr, what: &str) -> f64 {
         if let Some(value) = literal(expr) {
             return self.finite(value, expr.span);
         }

@@ -308,6 +308,7 @@ impl AnimValue {
 
 /// The value of a plain signed number, without compiling anything: most
 /// numbers in large scenes are these.
+#[inline]
 pub(crate) fn literal(expr: &ast::Expr) -> Option<f64> {
     match &expr.kind {
         ExprKind::Number(v) => Some(*v),

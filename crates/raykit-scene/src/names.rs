@@ -148,15 +148,25 @@ struct Unresolved {
 pub(crate) struct Scope {
     pub index: NameIndex,
     current: [FxHashMap<SmolStr, DefinitionId>; 3],
+    /// The definitions the last few lookups found: the objects of a large
+    /// scene share a few surfaces, and comparing a name with these costs
+    /// a fraction of hashing it.
+    recently_found: [Option<(NameKind, SmolStr, DefinitionId)>; RECENTLY_FOUND],
+    /// Where in `recently_found` the next one found goes.
+    next_recent: usize,
     unresolved: Vec<Unresolved>,
     record_every_use: bool,
 }
+
+const RECENTLY_FOUND: usize = 4;
 
 impl Scope {
     pub fn new(record_every_use: bool) -> Self {
         Scope {
             index: NameIndex::default(),
             current: Default::default(),
+            recently_found: Default::default(),
+            next_recent: 0,
             unresolved: Vec::new(),
             record_every_use,
         }
@@ -176,12 +186,24 @@ impl Scope {
             target,
             uses: 0,
         });
+        self.recently_found = Default::default();
         self.current[target.kind() as usize].insert(name.text.clone(), id)
+    }
+
+    fn find(&mut self, kind: NameKind, text: &SmolStr) -> Option<DefinitionId> {
+        let mut recent = self.recently_found.iter().flatten();
+        if let Some((_, _, id)) = recent.find(|(k, t, _)| *k == kind && t == text) {
+            return Some(*id);
+        }
+        let found = self.table(kind).get(text.as_str()).copied()?;
+        self.recently_found[self.next_recent] = Some((kind, text.clone(), found));
+        self.next_recent = (self.next_recent + 1) % RECENTLY_FOUND;
+        Some(found)
     }
 
     /// Records a use and returns what it refers to.
     pub fn lookup(&mut self, kind: NameKind, name: &ast::Name) -> Option<Target> {
-        let definition = self.table(kind).get(&*name.text).copied();
+        let definition = self.find(kind, &name.text);
         if self.record_every_use || definition.is_none() || kind == NameKind::Variable {
             self.index.references.push(Reference {
                 kind,
