@@ -13,9 +13,36 @@ use crate::{number, Context};
 /// zero: well above rounding, well below anything a scene means.
 const DEGENERATE: f64 = 1e-12;
 
+/// From this many nodes the scene is checked in two halves, the second
+/// on another thread: the check runs when the scene is built, and the
+/// other thread of a large check has nothing left to do.
+const NODES_FOR_TWO_THREADS: usize = 50_000;
+
 pub(crate) fn check(cx: &mut Context<'_>) {
-    let scene = cx.scene;
-    for node in &scene.nodes {
+    let nodes = &cx.scene.nodes;
+    if nodes.len() < NODES_FOR_TWO_THREADS {
+        return check_nodes(cx, nodes);
+    }
+    let (first, second) = nodes.split_at(nodes.len() / 2);
+    let mut other = Context {
+        findings: Vec::new(),
+        ..*cx
+    };
+    let second_half_checked = std::thread::scope(|scope| {
+        let spawned =
+            std::thread::Builder::new().spawn_scoped(scope, || check_nodes(&mut other, second));
+        check_nodes(cx, first);
+        spawned.is_ok()
+    });
+    if !second_half_checked {
+        check_nodes(&mut other, second);
+    }
+    // In file order: the first half's findings, then the second's.
+    cx.findings.append(&mut other.findings);
+}
+
+fn check_nodes(cx: &mut Context<'_>, nodes: &[Node]) {
+    for node in nodes {
         match &node.kind {
             NodeKind::Primitive(primitive) => self::primitive(cx, primitive, node.span),
             NodeKind::Aggregate(aggregate) => {

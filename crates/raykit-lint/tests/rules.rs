@@ -711,3 +711,27 @@ fn no_panics_on_odd_values() {
         let _ = findings(scene);
     }
 }
+
+#[test]
+fn a_large_scene_checked_in_two_halves_reports_in_file_order() {
+    // 60,000 objects are checked on two threads (`geometry.rs`): every
+    // 10,000th has a negative radius, the last of them in the second half.
+    let mut text = String::from("grid 10 10 10\n");
+    for i in 0..60_000 {
+        let radius = if i % 10_000 == 9_999 { -1 } else { 1 };
+        text += &format!("sphere {radius} {i} 0 0\n");
+    }
+    text += "end\n";
+    let (_, found) = findings(&text);
+    let reported: Vec<u32> = found
+        .iter()
+        .filter(|d| d.code == "non-positive-radius")
+        .map(|d| d.span.start)
+        .collect();
+    let written: Vec<u32> = text
+        .match_indices("sphere -1 ")
+        .map(|(at, _)| at as u32)
+        .collect();
+    assert_eq!(written.len(), 6);
+    assert_eq!(reported, written);
+}

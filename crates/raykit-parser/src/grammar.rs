@@ -115,9 +115,13 @@ fn read_arguments<'s>(
             _ => break,
         };
         inp.skip();
+        let span = match end == at {
+            true => c.site(at),
+            false => c.site(at).join(c.site(end)),
+        };
         args.push(Expr {
             kind: ExprKind::Number(value),
-            span: c.site(at).join(c.site(end)),
+            span,
         });
     }
     Ok(())
@@ -155,12 +159,10 @@ fn keyword<'s>(text: &'static str) -> impl Parser<'s, Tokens<'s>, T, Extra<'s>> 
         "translu" => &[T::KwTranslu, T::KwTranslucency],
         "screen" => &[T::KwScreen, T::KwResolution],
         "polygon" => &[T::KwPolygon, T::KwPoly],
-        _ => std::slice::from_ref(
-            KEYWORDS
-                .iter()
-                .find(|k| k.keyword_text() == Some(text))
-                .unwrap_or(&T::Error),
-        ),
+        _ => {
+            let kind = T::keyword(text).unwrap_or(T::Error);
+            std::slice::from_ref(KEYWORDS.iter().find(|&&k| k == kind).unwrap_or(&T::Error))
+        }
     };
     one_of(spellings)
 }
@@ -220,7 +222,7 @@ fn read_optional_surface<'s>(
     let base = match inp.peek() {
         Some(T::Name) => {
             inp.skip();
-            SurfaceBase::Named(name_at(c, SimpleSpan::from(start..start + 1)))
+            SurfaceBase::Named(name_at(c, start))
         }
         Some(T::KwCursurf) => {
             inp.skip();
@@ -241,11 +243,11 @@ fn read_optional_surface<'s>(
     }))
 }
 
-/// The name written at `at`.
-fn name_at(c: &TokenContext<'_>, at: SimpleSpan) -> Name {
+/// The name that is token `at`.
+fn name_at(c: &TokenContext<'_>, at: usize) -> Name {
     Name {
-        text: c.text(at.start).into(),
-        span: c.span(at),
+        text: c.text(at).into(),
+        span: c.site(at),
     }
 }
 
@@ -328,7 +330,10 @@ impl<'s> Grammar<'s> {
     fn name(&self) -> P<'s, Name> {
         let c = self.c;
         just(T::Name)
-            .map_with(move |_, e| name_at(c, e.span()))
+            .map_with(move |_, e| {
+                let at: SimpleSpan = e.span();
+                name_at(c, at.start)
+            })
             .labelled("a name")
             .boxed()
     }
@@ -336,7 +341,10 @@ impl<'s> Grammar<'s> {
     fn filename(&self) -> P<'s, Name> {
         let c = self.c;
         one_of([T::Name, T::Filename])
-            .map_with(move |_, e| name_at(c, e.span()))
+            .map_with(move |_, e| {
+                let at: SimpleSpan = e.span();
+                name_at(c, at.start)
+            })
             .labelled("a file name")
             .boxed()
     }

@@ -21,15 +21,22 @@ const MAX_SHORT_LENGTH: usize = 19;
 /// The lexer only makes number tokens of digits, one '.', and an exponent,
 /// all of which f64 parsing accepts; `1e400` becomes infinity. Bytes, not
 /// a `str`: see [`raykit_span::SourceDb::bytes`].
+#[inline]
 pub(crate) fn value(bytes: &[u8]) -> f64 {
-    short_decimal(bytes).unwrap_or_else(|| {
-        std::str::from_utf8(bytes)
-            .ok()
-            .and_then(|text| text.parse().ok())
-            .unwrap_or(f64::NAN)
-    })
+    short_decimal(bytes).unwrap_or_else(|| standard(bytes))
 }
 
+/// Out of line: inlined into every reader of numbers, the fast path stays
+/// small.
+#[inline(never)]
+fn standard(bytes: &[u8]) -> f64 {
+    std::str::from_utf8(bytes)
+        .ok()
+        .and_then(|text| text.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+#[inline]
 fn short_decimal(bytes: &[u8]) -> Option<f64> {
     if bytes.is_empty() || bytes.len() > MAX_SHORT_LENGTH {
         return None;

@@ -33,6 +33,10 @@ pub(crate) struct Builder {
     pub left_out: usize,
     /// The first and the last item at the top level.
     pub top_level: Option<(Span, Span)>,
+    /// The nodes with a transform or a texture, whose animated values are
+    /// settled at the end: a large scene's nodes mostly have neither, and
+    /// the end is on the check's one thread alone.
+    pub decorated: Vec<NodeId>,
     /// Scratch space for compiling and running expressions.
     ops: Vec<Op>,
     stack: Vec<f64>,
@@ -50,6 +54,7 @@ impl Builder {
             children: Vec::new(),
             left_out: 0,
             top_level: None,
+            decorated: Vec::new(),
             ops: Vec::new(),
             stack: Vec::new(),
         }
@@ -283,18 +288,17 @@ impl Builder {
             variable.value.value = env.variable(VarId(i as u32));
         }
         let stack = &mut self.stack;
-        let transforms = nodes
-            .iter_mut()
-            .filter_map(|node| node.decorations.as_deref_mut())
-            .flat_map(|decorations| {
-                let textures = decorations
-                    .textures
-                    .iter_mut()
-                    .filter_map(|t| t.transform.as_deref_mut());
-                decorations.transform.as_mut().into_iter().chain(textures)
-            })
-            .chain(camera.eye_transform.as_deref_mut());
-        for transform in transforms {
+        for &id in &self.decorated {
+            let Some(decorations) = nodes[id.0 as usize].decorations.as_deref_mut() else {
+                continue;
+            };
+            let textures = decorations.textures.iter_mut();
+            let texture_transforms = textures.filter_map(|t| t.transform.as_deref_mut());
+            for transform in decorations.transform.iter_mut().chain(texture_transforms) {
+                transform.settle(exprs, &env, stack);
+            }
+        }
+        if let Some(transform) = camera.eye_transform.as_deref_mut() {
             transform.settle(exprs, &env, stack);
         }
         if self.defaults.unset_index_is_atmosphere {

@@ -797,13 +797,18 @@ impl Builder {
                 textures,
             })
         });
-        Some(self.add_node(Node {
+        let decorated = decorations.is_some();
+        let id = self.add_node(Node {
             kind,
             surface,
             decorations,
             depth,
             span: end.object,
-        }))
+        });
+        if decorated {
+            self.decorated.push(id);
+        }
+        Some(id)
     }
 
     /// Puts a finished object where it belongs: in its block, or under
