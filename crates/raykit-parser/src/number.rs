@@ -41,21 +41,35 @@ fn short_decimal(bytes: &[u8]) -> Option<f64> {
     if bytes.is_empty() || bytes.len() > MAX_SHORT_LENGTH {
         return None;
     }
+    // The digits before the point, then those after it, each in a loop of
+    // its own: one test a byte instead of three.
     let mut mantissa: u64 = 0;
-    let mut point: Option<usize> = None;
-    for (at, &byte) in bytes.iter().enumerate() {
-        let digit = byte.wrapping_sub(b'0');
-        if digit < 10 {
-            mantissa = mantissa * 10 + u64::from(digit);
-        } else if byte == b'.' && point.is_none() {
-            point = Some(at);
-        } else {
-            return None;
-        }
+    let mut rest = read_digits(bytes, &mut mantissa);
+    let mut fraction_digits = 0;
+    if let [b'.', fraction @ ..] = rest {
+        rest = read_digits(fraction, &mut mantissa);
+        fraction_digits = fraction.len() - rest.len();
     }
-    let fraction_digits = point.map_or(0, |at| bytes.len() - 1 - at);
+    if !rest.is_empty() {
+        return None;
+    }
     let scale = EXACT_POWERS_OF_TEN[fraction_digits];
     (mantissa <= MAX_EXACT_MANTISSA).then(|| mantissa as f64 / scale)
+}
+
+/// Adds the leading digits of `bytes` to `mantissa`; gives what follows.
+#[inline]
+fn read_digits<'b>(bytes: &'b [u8], mantissa: &mut u64) -> &'b [u8] {
+    let mut rest = bytes;
+    while let [byte, after @ ..] = rest {
+        let digit = byte.wrapping_sub(b'0');
+        if digit >= 10 {
+            break;
+        }
+        *mantissa = *mantissa * 10 + u64::from(digit);
+        rest = after;
+    }
+    rest
 }
 
 #[cfg(test)]
