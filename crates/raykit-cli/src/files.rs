@@ -25,6 +25,11 @@ pub fn file_size_limit(limit: u64) -> String {
     format!("the file size limit ({limit} bytes, `limits.file-size` in raykit.toml)")
 }
 
+/// From this size on a scene file is mapped rather than read: the size
+/// from which raykit-parser cuts a root file into segments that a check
+/// reads on two threads (`raykit_parser::Reading::DEFAULT`).
+const MAP_FROM_BYTES: u64 = 1 << 20;
+
 /// Reads the scene at `path`, refusing one larger than `limit` bytes
 /// without reading it (a file that grows while it is read is cut off one
 /// byte past the limit, so the refusal still holds). A large scene's file
@@ -39,9 +44,7 @@ pub fn read_scene(path: &Path, limit: u64) -> Result<FileBytes, String> {
     if size > limit {
         return Err(too_large(&name, Some(size), limit));
     }
-    // Memory is set up for the scene's size before its bytes land in it.
-    crate::memory::prepare_for_scene(size as usize);
-    if metadata.is_file() && crate::memory::is_large_scene(size as usize) {
+    if metadata.is_file() && size >= MAP_FROM_BYTES {
         report_files_cut_short();
         if let Ok(mapped) = FileBytes::map(&file) {
             let mapped_size = mapped.as_slice().len() as u64;
@@ -85,8 +88,6 @@ extern "C" fn on_bus_error(_signum: c_int) {
 /// size to look at first).
 pub fn read_stdin(limit: u64) -> Result<FileBytes, String> {
     let bytes = read_at_most(io::stdin().lock(), "standard input", 0, limit)?;
-    // A pipe tells its size only once read.
-    crate::memory::prepare_for_scene(bytes.len());
     Ok(bytes.into())
 }
 

@@ -1,45 +1,15 @@
-//! The allocator, and when it gives freed memory back.
+//! The allocator, and the size of the pages the kernel gives it.
 
 // A scene is many small syntax-tree and scene nodes; mimalloc allocates
-// and frees them markedly faster than the system allocator.
+// and frees them markedly faster than the system allocator. It keeps
+// freed pages for a second before it gives them back, and raykit leaves
+// it so: giving them back at once (as raykit did until 2026-12-22) made
+// the sphere benchmark scene's peak 1.5 MB smaller (18.8 MB against
+// 20.3) and its check 5% slower, each page given back being faulted in
+// again, and zeroed, for the next batch's pieces (3,640 page faults
+// against 2,900; on this VM a fault costs about 3 µs).
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
-/// mimalloc's `mi_option_purge_delay` (the same in its v2 and v3 headers;
-/// the Rust bindings do not name it).
-const MIMALLOC_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
-
-/// From this size on a scene file is mapped rather than read, and the
-/// check runs with freed memory given back at once: the size from which
-/// raykit-parser cuts a root file into segments that a check reads on two
-/// threads (`raykit_parser::Reading::DEFAULT`).
-const LARGE_SCENE_BYTES: usize = 1 << 20;
-
-/// A scene of this many bytes is large: it is mapped rather than read
-/// (`crate::files::read_scene`), and memory is set up for it.
-pub fn is_large_scene(scene_bytes: usize) -> bool {
-    scene_bytes >= LARGE_SCENE_BYTES
-}
-
-/// Sets the allocator and the kernel up for a scene of `scene_bytes`,
-/// before its bytes are read.
-///
-/// By default mimalloc keeps freed pages for a while before it gives them
-/// back, so memory freed while a large scene is read (each piece once it
-/// is built into the scene, each batch's parsers) still counts at the
-/// peak: the 3.2 MB sphere benchmark scene peaks at 25,400 KiB that way
-/// instead of 23,400 (2026-12-21; 41,700 against 28,400 while the check
-/// still grew vectors by doubling). For small
-/// scenes giving pages back costs time and saves nothing that matters (a
-/// folder of 1,000 of them made 2,566 `madvise` calls), so only a scene of
-/// [`LARGE_SCENE_BYTES`] or more turns it on, for the rest of the run.
-pub fn prepare_for_scene(scene_bytes: usize) {
-    if is_large_scene(scene_bytes) {
-        // SAFETY: sets a plain integer option; mimalloc reads it when it
-        // next decides whether to purge.
-        unsafe { libmimalloc_sys::mi_option_set(MIMALLOC_PURGE_DELAY, 0) };
-    }
-}
 
 /// Runs every command on 4 KiB pages. mimalloc asks for transparent huge
 /// pages for its memory unless built without (its `no_thp` feature, which
