@@ -112,11 +112,7 @@ pub(crate) fn with_second_thread<R>(
             let mut from = 0;
             while let Some(index) = claims.next_for_second_thread(from) {
                 from = index + 1;
-                let mut pieces = emptied.try_recv().unwrap_or_default();
-                pieces.clear();
-                // Room for a piece per 16 bytes (a sphere takes 32): room
-                // not written is not resident.
-                pieces.reserve(reading.segment_bytes() / 16);
+                let mut pieces = room_for_pieces(emptied.try_recv().ok(), reading);
                 let read = segments_ahead.read(index, &mut |piece| pieces.push(piece));
                 let segment = Segment {
                     index,
@@ -139,12 +135,23 @@ pub(crate) fn with_second_thread<R>(
             return read(&mut NothingAhead);
         }
         let here = SegmentReader::new(db, root, *reading);
-        let mut ahead = TwoThreads::new(claims, segments, spare, builder, here);
+        let mut ahead = TwoThreads::new(claims, segments, spare, builder, here, *reading);
         let result = read(&mut ahead);
         claims.done.store(true, Ordering::Relaxed);
         ahead.give_back_all();
         result
     })
+}
+
+/// An emptied vector, or a new one, with room for a segment's pieces: one
+/// per 16 bytes (a sphere takes 32). Room not written is not resident,
+/// while a vector that grows by doubling copies its pieces into fresh
+/// pages each time.
+fn room_for_pieces(reused: Option<Vec<Piece>>, reading: &Reading) -> Vec<Piece> {
+    let mut pieces = reused.unwrap_or_default();
+    pieces.clear();
+    pieces.reserve(reading.segment_bytes() / 16);
+    pieces
 }
 
 /// The reader in order's side: takes the segments read ahead, in order.
@@ -155,8 +162,9 @@ struct TwoThreads<'a> {
     builder: &'a RefCell<SceneBuilder>,
     /// Reads segments ahead on this thread.
     here: SegmentReader<'a>,
-    /// The emptied pieces of the last segment read ahead here.
-    room: Vec<Piece>,
+    reading: Reading,
+    /// The emptied pieces of segments read ahead here.
+    rooms: Vec<Vec<Piece>>,
     /// Segments read ahead (on either thread) and not yet asked for.
     early: Vec<Segment>,
     /// The segment offered last.
@@ -170,6 +178,7 @@ impl<'a> TwoThreads<'a> {
         spare: Sender<Vec<Piece>>,
         builder: &'a RefCell<SceneBuilder>,
         here: SegmentReader<'a>,
+        reading: Reading,
     ) -> Self {
         TwoThreads {
             claims,
@@ -177,7 +186,8 @@ impl<'a> TwoThreads<'a> {
             spare,
             builder,
             here,
-            room: Vec::new(),
+            reading,
+            rooms: Vec::new(),
             early: Vec::new(),
             offered: None,
         }
@@ -189,7 +199,7 @@ impl<'a> TwoThreads<'a> {
             let _ = self.spare.send(segment.pieces);
         } else {
             segment.pieces.clear();
-            self.room = segment.pieces;
+            self.rooms.push(segment.pieces);
         }
     }
 
@@ -236,7 +246,7 @@ impl<'a> TwoThreads<'a> {
         else {
             return false;
         };
-        let mut pieces = std::mem::take(&mut self.room);
+        let mut pieces = room_for_pieces(self.rooms.pop(), &self.reading);
         let read = self.here.read(index, &mut |piece| pieces.push(piece));
         self.early.push(Segment {
             index,
@@ -409,7 +419,7 @@ mod tests {
                 finished.send(segment).unwrap();
             });
             let here = SegmentReader::new(db, root, TINY);
-            let mut ahead = TwoThreads::new(claims, segments, spare, &builder, here);
+            let mut ahead = TwoThreads::new(claims, segments, spare, &builder, here, TINY);
             let read = read_in_order(db, root, &builder, &mut ahead);
             ahead.give_back_all();
             read
