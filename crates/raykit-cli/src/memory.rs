@@ -1,5 +1,9 @@
 //! The allocator, and the size of the pages the kernel gives it.
 
+use std::alloc::{GlobalAlloc, Layout};
+
+use mimalloc::MiMalloc;
+
 // A scene is many small syntax-tree and scene nodes; mimalloc allocates
 // and frees them markedly faster than the system allocator. It keeps
 // freed pages for a second before it gives them back, and raykit leaves
@@ -9,20 +13,171 @@
 // again, and zeroed, for the next batch's pieces (3,640 page faults
 // against 2,900; on this VM a fault costs about 3 µs).
 #[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+static ALLOCATOR: HugeBlocks = HugeBlocks;
 
-/// Runs every command on 4 KiB pages. mimalloc asks for transparent huge
-/// pages for its memory unless built without (its `no_thp` feature, which
-/// this crate turns on): where the kernel grants them on request only
-/// (`madvise`, as here), even a one-line check then zeroed a 2 MiB page
-/// at start-up. Side by side (2026-12-22, bench of `raykit check`), 4 KiB
-/// pages made a folder of 1,000 scenes peak at 7 MB instead of 24 and one
-/// of 10,000 at 11 MB instead of 33, the sphere scene 18 MB instead of 21,
-/// and none slower; on two threads each thread's memory fills 2 MiB
-/// regions of its own. The `prctl` does the same where the kernel gives
-/// huge pages unasked (`always`), for what is allocated from here on.
+/// A block this large is advised onto huge pages: it always holds at
+/// least one whole 2 MiB page.
+const HUGE_BLOCK_BYTES: usize = 4 << 20;
+
+/// The size of a transparent huge page on x86-64 and most arm64 kernels.
+const HUGE_PAGE_BYTES: usize = 2 << 20;
+
+/// Linux 6.18's `PR_THP_DISABLE_EXCEPT_ADVISED` (not yet in the libc
+/// crate): huge pages only where `madvise` asks for them.
+const PR_THP_DISABLE_EXCEPT_ADVISED: libc::c_ulong = 1 << 1;
+
+/// mimalloc on 4 KiB pages, except for blocks of [`HUGE_BLOCK_BYTES`] or
+/// more, which the kernel is asked to back with 2 MiB pages while they
+/// are held. A large scene's nodes are one such block, filled from the
+/// front, and faulting it in 4 KiB at a time was the largest cost after
+/// the parser's own (1,730 of the sphere scene's 2,860 page faults); on
+/// huge pages its check took 11% less time side by side (43.7 ms against
+/// 49.1, median of 30) for 1.7 MB more peak memory (20.8 MB against 19.1).
+/// The advice is withdrawn before a block is freed, so that small blocks
+/// mimalloc later carves out of the same memory stay on 4 KiB pages.
+struct HugeBlocks;
+
+// SAFETY: every call is passed on to mimalloc unchanged; the advice only
+// changes how the kernel backs the pages of a block while it is held.
+unsafe impl GlobalAlloc for HugeBlocks {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: the caller's contract, passed on.
+        let block = unsafe { MiMalloc.alloc(layout) };
+        advise(block, layout.size(), libc::MADV_HUGEPAGE);
+        block
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: the caller's contract, passed on.
+        let block = unsafe { MiMalloc.alloc_zeroed(layout) };
+        advise(block, layout.size(), libc::MADV_HUGEPAGE);
+        block
+    }
+
+    unsafe fn dealloc(&self, block: *mut u8, layout: Layout) {
+        advise(block, layout.size(), libc::MADV_NOHUGEPAGE);
+        // SAFETY: the caller's contract, passed on.
+        unsafe { MiMalloc.dealloc(block, layout) }
+    }
+
+    unsafe fn realloc(&self, block: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        advise(block, layout.size(), libc::MADV_NOHUGEPAGE);
+        // SAFETY: the caller's contract, passed on.
+        let moved = unsafe { MiMalloc.realloc(block, layout, new_size) };
+        if moved.is_null() {
+            // The block is still held, as it was.
+            advise(block, layout.size(), libc::MADV_HUGEPAGE);
+        } else {
+            advise(moved, new_size, libc::MADV_HUGEPAGE);
+        }
+        moved
+    }
+}
+
+/// Gives the kernel `advice` for the whole huge pages inside a block of
+/// [`HUGE_BLOCK_BYTES`] or more; nothing for a smaller one.
+fn advise(block: *mut u8, size: usize, advice: libc::c_int) {
+    if block.is_null() || size < HUGE_BLOCK_BYTES {
+        return;
+    }
+    let start = (block as usize).next_multiple_of(HUGE_PAGE_BYTES);
+    let end = (block as usize + size) / HUGE_PAGE_BYTES * HUGE_PAGE_BYTES;
+    if end > start {
+        // SAFETY: the range lies inside a block this process holds; the
+        // advice changes how its pages are backed, never their contents.
+        // A kernel without huge pages refuses it, which changes nothing.
+        unsafe { libc::madvise(start as *mut libc::c_void, end - start, advice) };
+    }
+}
+
+/// Runs every command on 4 KiB pages except where [`HugeBlocks`] asks for
+/// huge ones. mimalloc asks for transparent huge pages for all its memory
+/// unless built without (its `no_thp` feature, which this crate turns on):
+/// where the kernel grants them on request only (`madvise`, as here), even
+/// a one-line check then zeroed a 2 MiB page at start-up. Side by side
+/// (2026-12-22, bench of `raykit check`), 4 KiB pages made a folder of
+/// 1,000 scenes peak at 7 MB instead of 24 and one of 10,000 at 11 MB
+/// instead of 33, the sphere scene 18 MB instead of 21, and none slower;
+/// on two threads each thread's memory fills 2 MiB regions of its own.
+/// The `prctl` does the same where the kernel gives huge pages unasked
+/// (`always`); a kernel older than 6.18 does not know the exception for
+/// advised memory, and there every block stays on 4 KiB pages.
 pub fn set_up() {
     // SAFETY: integer arguments only; it changes how the kernel backs
     // this process's later page faults, nothing Rust relies on.
-    unsafe { libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0) };
+    unsafe {
+        let except_advised = libc::prctl(
+            libc::PR_SET_THP_DISABLE,
+            1,
+            PR_THP_DISABLE_EXCEPT_ADVISED,
+            0,
+            0,
+        );
+        if except_advised != 0 {
+            libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The kernel's flags for the mapping that holds `address`
+    /// (`VmFlags` in /proc/self/smaps: `hg` is advised onto huge pages).
+    fn mapping_flags(address: usize) -> Vec<String> {
+        let smaps = std::fs::read_to_string("/proc/self/smaps").expect("smaps is readable");
+        let mut inside = false;
+        for line in smaps.lines() {
+            let range = line.split_whitespace().next().unwrap_or("");
+            if let Some((low, high)) = range.split_once('-') {
+                if let (Ok(low), Ok(high)) = (
+                    usize::from_str_radix(low, 16),
+                    usize::from_str_radix(high, 16),
+                ) {
+                    inside = (low..high).contains(&address);
+                    continue;
+                }
+            }
+            if let Some(flags) = line.strip_prefix("VmFlags:").filter(|_| inside) {
+                return flags.split_whitespace().map(str::to_owned).collect();
+            }
+        }
+        panic!("no mapping holds {address:#x}");
+    }
+
+    fn advised_onto_huge_pages(address: usize) -> bool {
+        mapping_flags(address).iter().any(|flag| flag == "hg")
+    }
+
+    #[test]
+    fn a_large_block_is_advised_onto_huge_pages_while_it_is_held() {
+        set_up();
+        let large = vec![1u8; 8 << 20];
+        let first_huge_page = (large.as_ptr() as usize).next_multiple_of(HUGE_PAGE_BYTES);
+        assert!(advised_onto_huge_pages(first_huge_page));
+
+        let grown = {
+            let mut grown = large;
+            grown.resize(24 << 20, 2);
+            grown
+        };
+        let grown_page = (grown.as_ptr() as usize).next_multiple_of(HUGE_PAGE_BYTES);
+        assert!(advised_onto_huge_pages(grown_page + (16 << 20)));
+        if grown_page != first_huge_page {
+            assert!(!advised_onto_huge_pages(first_huge_page));
+        }
+
+        drop(grown);
+        assert!(!advised_onto_huge_pages(grown_page));
+    }
+
+    #[test]
+    fn a_small_block_stays_on_small_pages() {
+        set_up();
+        let small = vec![1u8; HUGE_BLOCK_BYTES - 1];
+        assert!(!advised_onto_huge_pages(
+            small.as_ptr() as usize + small.len() / 2
+        ));
+    }
 }
