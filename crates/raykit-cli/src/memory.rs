@@ -124,7 +124,8 @@ mod tests {
     use super::*;
 
     /// The kernel's flags for the mapping that holds `address`
-    /// (`VmFlags` in /proc/self/smaps: `hg` is advised onto huge pages).
+    /// (`VmFlags` in /proc/self/smaps: `hg` is advised onto huge pages);
+    /// none where nothing is mapped (mimalloc may unmap a freed block).
     fn mapping_flags(address: usize) -> Vec<String> {
         let smaps = std::fs::read_to_string("/proc/self/smaps").expect("smaps is readable");
         let mut inside = false;
@@ -143,7 +144,7 @@ mod tests {
                 return flags.split_whitespace().map(str::to_owned).collect();
             }
         }
-        panic!("no mapping holds {address:#x}");
+        Vec::new()
     }
 
     fn advised_onto_huge_pages(address: usize) -> bool {
