@@ -40,6 +40,7 @@ struct HugeBlocks;
 // SAFETY: every call is passed on to mimalloc unchanged; the advice only
 // changes how the kernel backs the pages of a block while it is held.
 unsafe impl GlobalAlloc for HugeBlocks {
+    #[inline(always)]
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         // SAFETY: the caller's contract, passed on.
         let block = unsafe { MiMalloc.alloc(layout) };
@@ -47,6 +48,7 @@ unsafe impl GlobalAlloc for HugeBlocks {
         block
     }
 
+    #[inline(always)]
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
         // SAFETY: the caller's contract, passed on.
         let block = unsafe { MiMalloc.alloc_zeroed(layout) };
@@ -54,32 +56,60 @@ unsafe impl GlobalAlloc for HugeBlocks {
         block
     }
 
+    // Out of line, as is `realloc`: inlined, their size test made the many
+    // small functions that free or shrink a vector too large to inline in
+    // turn (2% more instructions for the sphere check).
+    #[inline(never)]
     unsafe fn dealloc(&self, block: *mut u8, layout: Layout) {
         advise(block, layout.size(), libc::MADV_NOHUGEPAGE);
         // SAFETY: the caller's contract, passed on.
         unsafe { MiMalloc.dealloc(block, layout) }
     }
 
+    #[inline(never)]
     unsafe fn realloc(&self, block: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        advise(block, layout.size(), libc::MADV_NOHUGEPAGE);
-        // SAFETY: the caller's contract, passed on.
-        let moved = unsafe { MiMalloc.realloc(block, layout, new_size) };
-        if moved.is_null() {
-            // The block is still held, as it was.
-            advise(block, layout.size(), libc::MADV_HUGEPAGE);
-        } else {
-            advise(moved, new_size, libc::MADV_HUGEPAGE);
+        if layout.size().max(new_size) < HUGE_BLOCK_BYTES {
+            // SAFETY: the caller's contract, passed on.
+            return unsafe { MiMalloc.realloc(block, layout, new_size) };
         }
-        moved
+        // SAFETY: the caller's contract, passed on.
+        unsafe { realloc_large(block, layout, new_size) }
     }
+}
+
+/// [`GlobalAlloc::realloc`] where the block is large before or after: the
+/// advice follows it.
+///
+/// # Safety
+///
+/// That of [`GlobalAlloc::realloc`].
+#[cold]
+#[inline(never)]
+unsafe fn realloc_large(block: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+    advise(block, layout.size(), libc::MADV_NOHUGEPAGE);
+    // SAFETY: the caller's contract, passed on.
+    let moved = unsafe { MiMalloc.realloc(block, layout, new_size) };
+    if moved.is_null() {
+        // The block is still held, as it was.
+        advise(block, layout.size(), libc::MADV_HUGEPAGE);
+    } else {
+        advise(moved, new_size, libc::MADV_HUGEPAGE);
+    }
+    moved
 }
 
 /// Gives the kernel `advice` for the whole huge pages inside a block of
 /// [`HUGE_BLOCK_BYTES`] or more; nothing for a smaller one.
+#[inline(always)]
 fn advise(block: *mut u8, size: usize, advice: libc::c_int) {
-    if block.is_null() || size < HUGE_BLOCK_BYTES {
-        return;
+    if size >= HUGE_BLOCK_BYTES && !block.is_null() {
+        advise_huge_pages(block, size, advice);
     }
+}
+
+#[cold]
+#[inline(never)]
+fn advise_huge_pages(block: *mut u8, size: usize, advice: libc::c_int) {
     let start = (block as usize).next_multiple_of(HUGE_PAGE_BYTES);
     let end = (block as usize + size) / HUGE_PAGE_BYTES * HUGE_PAGE_BYTES;
     if end > start {
