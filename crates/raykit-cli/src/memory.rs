@@ -33,8 +33,11 @@ const PR_THP_DISABLE_EXCEPT_ADVISED: libc::c_ulong = 1 << 1;
 /// the parser's own (1,730 of the sphere scene's 2,860 page faults); on
 /// huge pages its check took 11% less time side by side (43.7 ms against
 /// 49.1, median of 30) for 1.7 MB more peak memory (20.8 MB against 19.1).
-/// The advice is withdrawn before a block is freed, so that small blocks
-/// mimalloc later carves out of the same memory stay on 4 KiB pages.
+/// A block that grows is moved by hand, so that what it held is copied
+/// onto huge pages too. The advice is withdrawn before a block is freed:
+/// the small blocks mimalloc later carves out of the same memory are
+/// faulted in on 4 KiB pages once the huge ones are given back (mimalloc
+/// gives freed memory back after a second; until then they sit on them).
 struct HugeBlocks;
 
 // SAFETY: every call is passed on to mimalloc unchanged; the advice only
@@ -78,7 +81,8 @@ unsafe impl GlobalAlloc for HugeBlocks {
 }
 
 /// [`GlobalAlloc::realloc`] where the block is large before or after: the
-/// advice follows it.
+/// advice follows it. A block that grows is moved here, into a new block
+/// advised before the copy fills it (mimalloc would copy first).
 ///
 /// # Safety
 ///
@@ -86,6 +90,22 @@ unsafe impl GlobalAlloc for HugeBlocks {
 #[cold]
 #[inline(never)]
 unsafe fn realloc_large(block: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+    if new_size > layout.size() {
+        // SAFETY: `new_size` is non-zero and, by the caller's contract,
+        // fits the alignment of `layout` without overflow.
+        let new_layout = unsafe { Layout::from_size_align_unchecked(new_size, layout.align()) };
+        // SAFETY: a non-zero size, as above.
+        let moved = unsafe { HugeBlocks.alloc(new_layout) };
+        if !moved.is_null() {
+            // SAFETY: both blocks are held and distinct; the old one holds
+            // `layout.size()` bytes, the new one more.
+            unsafe {
+                std::ptr::copy_nonoverlapping(block, moved, layout.size());
+                HugeBlocks.dealloc(block, layout);
+            }
+        }
+        return moved;
+    }
     advise(block, layout.size(), libc::MADV_NOHUGEPAGE);
     // SAFETY: the caller's contract, passed on.
     let moved = unsafe { MiMalloc.realloc(block, layout, new_size) };
@@ -135,16 +155,18 @@ fn advise_huge_pages(block: *mut u8, size: usize, advice: libc::c_int) {
 pub fn set_up() {
     // SAFETY: integer arguments only; it changes how the kernel backs
     // this process's later page faults, nothing Rust relies on.
+    // prctl reads its arguments as `unsigned long`s.
+    let (off, on): (libc::c_ulong, libc::c_ulong) = (0, 1);
     unsafe {
         let except_advised = libc::prctl(
             libc::PR_SET_THP_DISABLE,
-            1,
+            on,
             PR_THP_DISABLE_EXCEPT_ADVISED,
-            0,
-            0,
+            off,
+            off,
         );
         if except_advised != 0 {
-            libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
+            libc::prctl(libc::PR_SET_THP_DISABLE, on, off, off, off);
         }
     }
 }
@@ -153,12 +175,13 @@ pub fn set_up() {
 mod tests {
     use super::*;
 
-    /// The kernel's flags for the mapping that holds `address`
-    /// (`VmFlags` in /proc/self/smaps: `hg` is advised onto huge pages);
-    /// none where nothing is mapped (mimalloc may unmap a freed block).
-    fn mapping_flags(address: usize) -> Vec<String> {
+    /// What /proc/self/smaps says of the mapping that holds `address`:
+    /// its `VmFlags` (`hg`: advised onto huge pages) and whether huge
+    /// pages may back it (`THPeligible`); `None` where nothing is mapped
+    /// (mimalloc may unmap a freed block).
+    fn mapping(address: usize) -> Option<Mapping> {
         let smaps = std::fs::read_to_string("/proc/self/smaps").expect("smaps is readable");
-        let mut inside = false;
+        let mut found: Option<Mapping> = None;
         for line in smaps.lines() {
             let range = line.split_whitespace().next().unwrap_or("");
             if let Some((low, high)) = range.split_once('-') {
@@ -166,49 +189,96 @@ mod tests {
                     usize::from_str_radix(low, 16),
                     usize::from_str_radix(high, 16),
                 ) {
-                    inside = (low..high).contains(&address);
+                    if found.is_some() {
+                        break;
+                    }
+                    if (low..high).contains(&address) {
+                        found = Some(Mapping::default());
+                    }
                     continue;
                 }
             }
-            if let Some(flags) = line.strip_prefix("VmFlags:").filter(|_| inside) {
-                return flags.split_whitespace().map(str::to_owned).collect();
+            let Some(mapping) = found.as_mut() else {
+                continue;
+            };
+            if let Some(flags) = line.strip_prefix("VmFlags:") {
+                mapping.advised = flags.split_whitespace().any(|flag| flag == "hg");
+            } else if let Some(eligible) = line.strip_prefix("THPeligible:") {
+                mapping.eligible = eligible.trim() == "1";
             }
         }
-        Vec::new()
+        found
     }
 
-    fn advised_onto_huge_pages(address: usize) -> bool {
-        mapping_flags(address).iter().any(|flag| flag == "hg")
+    #[derive(Default, Debug, PartialEq)]
+    struct Mapping {
+        advised: bool,
+        eligible: bool,
+    }
+
+    fn advised(address: usize) -> bool {
+        mapping(address).is_some_and(|mapping| mapping.advised)
+    }
+
+    /// Whether the kernel took the exception for advised memory;
+    /// `PR_GET_THP_DISABLE` gives the flags set, plus one.
+    fn huge_pages_where_advised() -> bool {
+        // SAFETY: no arguments; it only reads the process's setting.
+        let setting = unsafe { libc::prctl(libc::PR_GET_THP_DISABLE, 0, 0, 0, 0) };
+        setting == 1 | PR_THP_DISABLE_EXCEPT_ADVISED as libc::c_int
+    }
+
+    /// Whether the kernel knows that exception: Linux 6.18 or later.
+    fn kernel_knows_the_exception() -> bool {
+        let release = std::fs::read_to_string("/proc/sys/kernel/osrelease").unwrap_or_default();
+        let mut numbers = release
+            .split(|c: char| !c.is_ascii_digit())
+            .map(|part| part.parse::<u32>().unwrap_or(0));
+        let version = (numbers.next().unwrap_or(0), numbers.next().unwrap_or(0));
+        version >= (6, 18)
     }
 
     #[test]
     fn a_large_block_is_advised_onto_huge_pages_while_it_is_held() {
         set_up();
         let large = vec![1u8; 8 << 20];
-        let first_huge_page = (large.as_ptr() as usize).next_multiple_of(HUGE_PAGE_BYTES);
-        assert!(advised_onto_huge_pages(first_huge_page));
+        let start = large.as_ptr() as usize;
+        let first_huge_page = start.next_multiple_of(HUGE_PAGE_BYTES);
+        let held = mapping(first_huge_page).expect("a held block is mapped");
+        assert!(held.advised);
+        if kernel_knows_the_exception() {
+            assert!(huge_pages_where_advised());
+            assert!(held.eligible, "huge pages may back the block");
+        }
+        if first_huge_page != start {
+            // The advice stops at the block's whole huge pages.
+            assert!(!advised(start));
+        }
 
         let grown = {
             let mut grown = large;
             grown.resize(24 << 20, 2);
             grown
         };
+        assert!(grown[..8 << 20].iter().all(|&byte| byte == 1));
+        assert!(grown[8 << 20..].iter().all(|&byte| byte == 2));
         let grown_page = (grown.as_ptr() as usize).next_multiple_of(HUGE_PAGE_BYTES);
-        assert!(advised_onto_huge_pages(grown_page + (16 << 20)));
+        assert!(advised(grown_page));
+        assert!(advised(grown_page + (16 << 20)));
         if grown_page != first_huge_page {
-            assert!(!advised_onto_huge_pages(first_huge_page));
+            assert!(!advised(first_huge_page));
         }
 
         drop(grown);
-        assert!(!advised_onto_huge_pages(grown_page));
+        assert!(!advised(grown_page));
     }
 
     #[test]
     fn a_small_block_stays_on_small_pages() {
         set_up();
         let small = vec![1u8; HUGE_BLOCK_BYTES - 1];
-        assert!(!advised_onto_huge_pages(
-            small.as_ptr() as usize + small.len() / 2
-        ));
+        let middle = small.as_ptr() as usize + small.len() / 2;
+        let held = mapping(middle).expect("a held block is mapped");
+        assert!(!held.advised);
     }
 }
