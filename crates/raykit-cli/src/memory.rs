@@ -228,6 +228,14 @@ mod tests {
         setting == 1 | PR_THP_DISABLE_EXCEPT_ADVISED as libc::c_int
     }
 
+    /// Whether the kernel gives huge pages at all, to advised memory at
+    /// least.
+    fn kernel_has_huge_pages() -> bool {
+        let setting = std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled")
+            .unwrap_or_default();
+        setting.contains("[always]") || setting.contains("[madvise]")
+    }
+
     /// Whether the kernel knows that exception: Linux 6.18 or later.
     fn kernel_knows_the_exception() -> bool {
         let release = std::fs::read_to_string("/proc/sys/kernel/osrelease").unwrap_or_default();
@@ -248,7 +256,9 @@ mod tests {
         assert!(held.advised);
         if kernel_knows_the_exception() {
             assert!(huge_pages_where_advised());
-            assert!(held.eligible, "huge pages may back the block");
+            if kernel_has_huge_pages() {
+                assert!(held.eligible, "huge pages may back the block");
+            }
         }
         if first_huge_page != start {
             // The advice stops at the block's whole huge pages.
