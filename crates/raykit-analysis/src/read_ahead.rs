@@ -112,7 +112,8 @@ pub(crate) fn with_second_thread<R>(
             let mut from = 0;
             while let Some(index) = claims.next_for_second_thread(from) {
                 from = index + 1;
-                let mut pieces = room_for_pieces(emptied.try_recv().ok(), reading);
+                let reused = emptied.try_recv().ok();
+                let mut pieces = room_for_pieces(reused, segments_ahead.reading());
                 let read = segments_ahead.read(index, &mut |piece| pieces.push(piece));
                 let segment = Segment {
                     index,
@@ -135,7 +136,7 @@ pub(crate) fn with_second_thread<R>(
             return read(&mut NothingAhead);
         }
         let here = SegmentReader::new(db, root, *reading);
-        let mut ahead = TwoThreads::new(claims, segments, spare, builder, here, *reading);
+        let mut ahead = TwoThreads::new(claims, segments, spare, builder, here);
         let result = read(&mut ahead);
         claims.done.store(true, Ordering::Relaxed);
         ahead.give_back_all();
@@ -162,7 +163,6 @@ struct TwoThreads<'a> {
     builder: &'a RefCell<SceneBuilder>,
     /// Reads segments ahead on this thread.
     here: SegmentReader<'a>,
-    reading: Reading,
     /// The emptied pieces of segments read ahead here.
     rooms: Vec<Vec<Piece>>,
     /// Segments read ahead (on either thread) and not yet asked for.
@@ -178,7 +178,6 @@ impl<'a> TwoThreads<'a> {
         spare: Sender<Vec<Piece>>,
         builder: &'a RefCell<SceneBuilder>,
         here: SegmentReader<'a>,
-        reading: Reading,
     ) -> Self {
         TwoThreads {
             claims,
@@ -186,7 +185,6 @@ impl<'a> TwoThreads<'a> {
             spare,
             builder,
             here,
-            reading,
             rooms: Vec::new(),
             early: Vec::new(),
             offered: None,
@@ -246,7 +244,7 @@ impl<'a> TwoThreads<'a> {
         else {
             return false;
         };
-        let mut pieces = room_for_pieces(self.rooms.pop(), &self.reading);
+        let mut pieces = room_for_pieces(self.rooms.pop(), self.here.reading());
         let read = self.here.read(index, &mut |piece| pieces.push(piece));
         self.early.push(Segment {
             index,
@@ -419,7 +417,7 @@ mod tests {
                 finished.send(segment).unwrap();
             });
             let here = SegmentReader::new(db, root, TINY);
-            let mut ahead = TwoThreads::new(claims, segments, spare, &builder, here, TINY);
+            let mut ahead = TwoThreads::new(claims, segments, spare, &builder, here);
             let read = read_in_order(db, root, &builder, &mut ahead);
             ahead.give_back_all();
             read

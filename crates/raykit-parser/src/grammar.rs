@@ -115,9 +115,10 @@ fn read_arguments<'s>(
             _ => break,
         };
         inp.skip();
-        let span = match end == at {
-            true => c.site(at),
-            false => c.site(at).join(c.site(end)),
+        let span = if end == at {
+            c.site(at)
+        } else {
+            c.site(at).join(c.site(end))
         };
         args.push(Expr {
             kind: ExprKind::Number(value),
@@ -328,24 +329,22 @@ impl<'s> Grammar<'s> {
     }
 
     fn name(&self) -> P<'s, Name> {
-        let c = self.c;
-        just(T::Name)
-            .map_with(move |_, e| {
-                let at: SimpleSpan = e.span();
-                name_at(c, at.start)
-            })
-            .labelled("a name")
-            .boxed()
+        self.name_token(&[T::Name], "a name")
     }
 
     fn filename(&self) -> P<'s, Name> {
+        self.name_token(&[T::Name, T::Filename], "a file name")
+    }
+
+    /// One token of `kinds`, read as a name.
+    fn name_token(&self, kinds: &'static [T], label: &'static str) -> P<'s, Name> {
         let c = self.c;
-        one_of([T::Name, T::Filename])
+        one_of(kinds)
             .map_with(move |_, e| {
                 let at: SimpleSpan = e.span();
                 name_at(c, at.start)
             })
-            .labelled("a file name")
+            .labelled(label)
             .boxed()
     }
 

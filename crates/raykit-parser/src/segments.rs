@@ -147,6 +147,10 @@ impl<'a> SegmentReader<'a> {
         }
     }
 
+    pub fn reading(&self) -> &Reading {
+        &self.reading
+    }
+
     /// The indices of the segments that may be read ahead, in order: all
     /// but the first and the last (0 is the first).
     pub fn segments(&self) -> std::ops::Range<usize> {
