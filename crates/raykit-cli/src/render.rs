@@ -48,9 +48,14 @@ pub struct RenderArgs {
     /// The eye separation for stereo (instead of `eyesep`).
     #[arg(long)]
     pub eyesep: Option<f64>,
-    /// Reproduce the rayshade 4.0 program where it departs from the Guide.
-    #[arg(long, value_parser = ["guide", "rayshade4"], default_value = "guide")]
-    pub compat: String,
+    /// Where the User's Guide and the rayshade 4.0 program differ, draw
+    /// what the program draws (`rayshade4`, the default: every scene was
+    /// tuned by its pictures) or what the Guide documents (`guide`).
+    #[arg(long, value_enum)]
+    pub convention: Option<ConventionArg>,
+    /// The old name of --convention.
+    #[arg(long, value_enum, hide = true, conflicts_with = "convention")]
+    pub compat: Option<ConventionArg>,
     /// Write to the scene's `outfile` when no -o is given.
     #[arg(long)]
     pub honor_outfile: bool,
@@ -64,6 +69,24 @@ pub struct RenderArgs {
     pub timeout: Option<Duration>,
     #[command(flatten)]
     pub preprocess: PreprocessArgs,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum ConventionArg {
+    Guide,
+    Rayshade4,
+}
+
+impl RenderArgs {
+    fn convention(&self) -> Convention {
+        if self.compat.is_some() {
+            eprintln!("warning: `--compat` is deprecated; it is now `--convention`");
+        }
+        match self.convention.or(self.compat) {
+            Some(ConventionArg::Guide) => Convention::Guide,
+            Some(ConventionArg::Rayshade4) | None => Convention::Rayshade4,
+        }
+    }
 }
 
 fn parse_size(text: &str) -> Result<[u32; 2], String> {
@@ -103,9 +126,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         &crate::check::options(&args.preprocess, args.frame),
         &config,
     );
-    if args.compat == "rayshade4" {
-        options.build.convention = Convention::Rayshade4;
-    }
+    options.build.convention = args.convention();
     let limit = options.preprocess.limits.max_file_size;
     let analysis = match crate::files::read_scene(&args.scene, limit) {
         Ok(bytes) => analyze(

@@ -359,7 +359,7 @@ fn fix_applies_safe_fixes_and_changes_nothing_else() {
     // Only the safe fix: the eye written out; the did-you-mean is not safe.
     assert_eq!(
         fixed,
-        "/* header */\neyep 0 -8 0\nlight 1 point 0 0 9\nsurface redd diffuse 1 0 0\nsphere red 1 0 0 0\n"
+        "/* header */\neyep 0 -10 0\nlight 1 point 0 0 9\nsurface redd diffuse 1 0 0\nsphere red 1 0 0 0\n"
     );
     assert!(
         !report.contains("[default-eye]"),

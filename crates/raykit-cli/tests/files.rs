@@ -15,7 +15,7 @@ const MESSY: &str = "fov   45\nlist sphere 1 0 0 0   end\n";
 const TIDY: &str = "fov 45\nlist\n\tsphere 1 0 0 0\nend\n";
 /// A scene whose only safe fix writes out the default eye.
 const FIXABLE: &str = "light 1 point 0 0 9\nsphere 1 0 0 0\n";
-const FIXED: &str = "eyep 0 -8 0\nlight 1 point 0 0 9\nsphere 1 0 0 0\n";
+const FIXED: &str = "eyep 0 -10 0\nlight 1 point 0 0 9\nsphere 1 0 0 0\n";
 
 fn raykit(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_raykit"))

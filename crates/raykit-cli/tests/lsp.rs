@@ -85,7 +85,7 @@ fn hover_definition_references_symbols_and_tokens() {
         .unwrap()
         .to_owned();
     assert!(
-        contents.contains("34.52°") && contents.contains("33.75°"),
+        contents.contains("33.75° (hfov·y/x), which raykit draws") && contents.contains("34.52°"),
         "{contents}"
     );
 
@@ -203,7 +203,8 @@ fn completion_signature_help_and_inlay_hints() {
     };
     assert_eq!(at(3, 7).as_deref(), Some("radius:"));
     assert_eq!(at(3, 11).as_deref(), Some("centre:"));
-    assert_eq!(at(1, 6).as_deref(), Some(" vfov 34.52°"));
+    // The program's hfov·y/x, which raykit draws.
+    assert_eq!(at(1, 6).as_deref(), Some(" vfov 33.75°"));
     server.stop();
 }
 
@@ -566,7 +567,7 @@ fn define_surface_and_fix_all_actions() {
     assert!(
         edits
             .iter()
-            .any(|e| e["newText"].as_str().unwrap().contains("eyep 0 -8 0")),
+            .any(|e| e["newText"].as_str().unwrap().contains("eyep 0 -10 0")),
         "{edits:?}"
     );
     server.stop();

@@ -199,31 +199,46 @@ fn defines_reach_the_scene_being_rendered() {
 }
 
 #[test]
-fn compat_rayshade4_moves_the_default_eye() {
+fn the_programs_eye_is_the_default_and_the_guides_is_asked_for() {
     let dir = Dir::new();
-    // Without eyep: the Guide's eye at y = -8 sees a sphere of radius 3.2
+    // Without eyep: the Guide's eye at y = -8 sees a sphere of radius 3
     // fill more of the picture than rayshade 4.0's at y = -10.
     let scene = dir.file(
         "s.ray",
         "light 1 directional 0 -1 0\nsurface w ambient 1 1 1\nsphere w 3 0 0 0\n",
     );
+    let runs: [&[&str]; 4] = [
+        &[],
+        &["--convention", "rayshade4"],
+        &["--convention", "guide"],
+        &["--compat", "guide"],
+    ];
     let mut coverage = Vec::new();
-    for compat in ["guide", "rayshade4"] {
-        let out = dir.path(&format!("{compat}.ppm"));
-        let output = raykit(&[
-            &scene,
+    for (n, flags) in runs.iter().enumerate() {
+        let out = dir.path(&format!("{n}.ppm"));
+        let mut args = vec![
+            scene.as_str(),
             "-o",
             out.to_str().unwrap(),
             "--size",
             "32x32",
             "--samples",
             "1",
-            "--compat",
-            compat,
-        ]);
+        ];
+        args.extend_from_slice(flags);
+        let output = raykit(&args);
         assert!(output.status.success(), "{}", text(&output));
+        let warned = String::from_utf8_lossy(&output.stderr).contains("`--compat` is deprecated");
+        assert_eq!(
+            warned,
+            flags.contains(&"--compat"),
+            "{flags:?}: {}",
+            text(&output)
+        );
         let bytes = std::fs::read(&out).unwrap();
         coverage.push(bytes[13..].iter().filter(|b| **b > 128).count());
     }
-    assert!(coverage[0] > coverage[1], "{coverage:?}");
+    assert_eq!(coverage[0], coverage[1], "{coverage:?}");
+    assert!(coverage[2] > coverage[0], "{coverage:?}");
+    assert_eq!(coverage[3], coverage[2], "{coverage:?}");
 }

@@ -150,9 +150,9 @@ fn fov_hover(analysis: &Analysis) -> String {
     );
     if scene.camera.vfov.value.is_none() {
         text.push_str(&format!(
-            "\n\nThe vertical field of view is derived: {:.2}° gives square pixels (the Guide); \
-             rayshade 4.0 computes {:.2}° (hfov·y/x)",
-            view.vfov_square_pixels, view.vfov_linear
+            "\n\nThe vertical field of view is derived: rayshade 4.0 computes {:.2}° (hfov·y/x), \
+             which raykit draws; the Guide gives {:.2}° (square pixels)",
+            view.vfov_linear, view.vfov_square_pixels
         ));
     }
     text

@@ -187,7 +187,8 @@ mod tests {
         let sphere = text.find("1.5").unwrap();
         assert!(labels.contains(&(sphere, "radius:")), "{labels:?}");
         assert!(labels.contains(&(sphere + 4, "centre:")), "{labels:?}");
-        assert!(labels.contains(&(6, " vfov 34.52°")), "{labels:?}");
+        // rayshade 4.0's hfov·y/x, which raykit draws (square pixels: 34.52°).
+        assert!(labels.contains(&(6, " vfov 33.75°")), "{labels:?}");
         assert!(labels.iter().any(|(_, l)| *l == " = 6"), "{labels:?}");
         assert!(
             labels.contains(&(text.find("45").unwrap(), "hfov:")),

@@ -152,7 +152,7 @@ fn non_square_pixels(cx: &mut Context<'_>) {
         ),
     )
     .with_note(
-        "left out, vfov is derived from hfov and the screen (square pixels, as the Guide says)",
+        "left out, vfov is derived from hfov and the screen: hfov·y/x in the rayshade 4.0 program, which raykit draws, square pixels in the Guide",
     );
     if let Some(screen) = cx.scene.render.screen.set_at {
         diagnostic = diagnostic.with_related(screen, "the screen is set here");
@@ -275,7 +275,9 @@ fn default_eye(cx: &mut Context<'_>) {
             first,
             format!("the scene leaves `eyep` at its default, ({})", vector(eye)),
         )
-        .with_note("the Guide gives (0, -8, 0), the rayshade 4.0 program uses (0, -10, 0); raykit follows the Guide")
+        .with_note(
+            "the rayshade 4.0 program uses (0, -10, 0), as raykit does; the Guide gives (0, -8, 0)",
+        )
         .with_fix(Fix {
             title: format!("write `{written}`"),
             edits: vec![Edit {

@@ -150,7 +150,7 @@ rules! {
 
     "RK104" "non-square-pixels" Camera Warning Lint
     summary: "the written vfov makes pixels non-square at this `screen`"
-    explanation: "Given only hfov, the Guide derives vfov as 2·atan(tan(hfov/2)·y/x), which keeps pixels square (the rayshade 4.0 program uses hfov·y/x, close to it; raykit follows the Guide). A written vfov far from the square-pixel value stretches the image. The finding gives that value; the fix, not applied unasked, writes it."
+    explanation: "Given only hfov, the Guide derives vfov as 2·atan(tan(hfov/2)·y/x), which keeps pixels square; the rayshade 4.0 program uses hfov·y/x, close to it, and raykit draws what the program draws. A written vfov far from the square-pixel value stretches the image. The finding gives that value; the fix, not applied unasked, writes it."
     bad: "screen 640 480\nfov 45 45"
     good: "screen 640 480\nfov 45"
 
@@ -186,9 +186,9 @@ rules! {
 
     "RK110" "default-eye" Camera Hint Lint
     summary: "the scene leaves `eyep` at its default"
-    explanation: "The Guide gives the default eye position as (0, -8, 0); the rayshade 4.0 program uses (0, -10, 0). raykit follows the Guide, so a scene that relies on the default looks different in the two. The fix writes the Guide's value out, which both read alike."
+    explanation: "The rayshade 4.0 program puts the eye at (0, -10, 0) when `eyep` is left out, and so does raykit; the Guide says (0, -8, 0), so a scene that relies on the default is read differently by the two. The fix writes the program's value out, which both read alike."
     bad: "sphere 1 0 0 0"
-    good: "eyep 0 -8 0\nsphere 1 0 0 0"
+    good: "eyep 0 -10 0\nsphere 1 0 0 0"
 
     "RK111" "eyep-transform-ignored" Camera Warning Build
     summary: "a transformation after `eyep`, which rayshade ignores"

@@ -215,8 +215,8 @@ fn default_eye() {
         "default-eye",
         "/* a scene */\nsphere 1 0 0 0\n",
         "sphere",
-        "the scene leaves `eyep` at its default, (0 -8 0)",
-        "eyep 0 -8 0\nsphere 1 0 0 0\n",
+        "the scene leaves `eyep` at its default, (0 -10 0)",
+        "eyep 0 -10 0\nsphere 1 0 0 0\n",
     );
     none(
         "default-eye",

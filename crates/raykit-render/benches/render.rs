@@ -17,7 +17,6 @@ use std::time::{Duration, Instant};
 
 use raykit_analysis::{analyze, AnalysisOptions, DiskLoader};
 use raykit_render::{render, RenderOptions, Resources};
-use raykit_scene::Convention;
 
 const EXAMPLES: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -49,22 +48,12 @@ fn fastest(mut run: impl FnMut() -> Duration) -> Duration {
     (0..RUNS).map(|_| run()).min().expect("runs")
 }
 
-fn render_once(
-    name: &str,
-    text: &[u8],
-    path: Option<&Path>,
-    size: u32,
-    preview: bool,
-    rayshade4: bool,
-) -> Duration {
+fn render_once(name: &str, text: &[u8], path: Option<&Path>, size: u32, preview: bool) -> Duration {
     let start = Instant::now();
     let mut options = AnalysisOptions {
         keep_syntax: false,
         ..Default::default()
     };
-    if rayshade4 {
-        options.build.convention = Convention::Rayshade4;
-    }
     let testcard = Path::new(RENDERS).join("assets/testcard.img");
     options.preprocess.defines = vec![("IMAGEFILE".into(), Some(testcard.display().to_string()))];
     let analysis = analyze(
@@ -176,22 +165,22 @@ fn main() {
             (Some(binary), Some(_)) => {
                 let (mut ours, mut theirs) = (Duration::MAX, Duration::MAX);
                 for _ in 0..RUNS {
-                    ours = ours.min(render_once(name, &text, Some(&path), 256, false, true));
+                    ours = ours.min(render_once(name, &text, Some(&path), 256, false));
                     theirs = theirs.min(rayshade_once(binary, name));
                 }
                 (ours, Some(theirs.as_secs_f64() * 1000.0))
             }
             (None, Some((_, recorded))) => (
-                fastest(|| render_once(name, &text, Some(&path), 256, false, true)),
+                fastest(|| render_once(name, &text, Some(&path), 256, false)),
                 Some(f64::from(*recorded)),
             ),
             (_, None) => (
-                fastest(|| render_once(name, &text, Some(&path), 256, false, true)),
+                fastest(|| render_once(name, &text, Some(&path), 256, false)),
                 None,
             ),
         };
-        let preview = fastest(|| render_once(name, &text, Some(&path), 256, true, true));
-        let small = fastest(|| render_once(name, &text, Some(&path), 128, true, true));
+        let preview = fastest(|| render_once(name, &text, Some(&path), 256, true));
+        let small = fastest(|| render_once(name, &text, Some(&path), 128, true));
         let (theirs, speedup) = match theirs {
             Some(t) => (
                 format!("{t:.0}"),
@@ -213,8 +202,8 @@ fn main() {
         ("10,000 spheres", raykit_scenegen::spheres(10_000)),
         ("100,352 triangles (a mesh)", mesh(224)),
     ] {
-        let full = fastest(|| render_once(label, text.as_bytes(), None, 256, false, false));
-        let preview = fastest(|| render_once(label, text.as_bytes(), None, 256, true, false));
+        let full = fastest(|| render_once(label, text.as_bytes(), None, 256, false));
+        let preview = fastest(|| render_once(label, text.as_bytes(), None, 256, true));
         println!("| {label} | {} | {} |", ms(full), ms(preview));
     }
     println!();

@@ -137,9 +137,13 @@ mod tests {
     use raykit_scene::{Defaults, VfovRule};
 
     fn scene_camera() -> raykit_scene::Camera {
-        // The scene model has no public constructor; a default scene has
-        // the default camera.
-        raykit_scene::build(&Default::default(), &Default::default())
+        // The scene model has no public constructor; an empty scene has
+        // the default camera, here the Guide's, the eye at (0, -8, 0).
+        let options = raykit_scene::BuildOptions {
+            convention: raykit_scene::Convention::Guide,
+            ..Default::default()
+        };
+        raykit_scene::build(&Default::default(), &options)
             .scene
             .camera
     }

@@ -22,6 +22,19 @@ pub struct PlainImage {
     pub pixels: Vec<[f32; 3]>,
 }
 
+/// A coordinate's position among `n` texels, wrapped into [0, n), and the
+/// texel it falls in.
+fn texel(coordinate: f64, n: usize) -> (f64, usize) {
+    let wrapped = coordinate - coordinate.floor();
+    let position = if wrapped.is_finite() {
+        wrapped * n as f64
+    } else {
+        0.0
+    };
+    // A tiny negative coordinate wraps to 1.0 exactly.
+    (position, (position as usize).min(n - 1))
+}
+
 impl PlainImage {
     pub fn parse(bytes: &[u8]) -> Result<PlainImage, String> {
         let newline = bytes
@@ -63,23 +76,27 @@ impl PlainImage {
         })
     }
 
-    /// The colour at (u, v) in [0, 1]^2, v up; bilinear when `smooth`.
+    /// The colour at (u, v) as rayshade looks it up: u and v wrap into
+    /// [0, 1); the texel is column floor(u W) and row floor(v H), so the
+    /// file's first row is v = 0. `smooth` blends it with the texels after
+    /// it across and up, the last column and row wrapping to the first.
     pub fn sample(&self, u: f64, v: f64, smooth: bool) -> DVec3 {
-        let x = u.clamp(0.0, 1.0) * (self.width as f64 - 1.0);
-        let y = (1.0 - v.clamp(0.0, 1.0)) * (self.height as f64 - 1.0);
+        let (x, ix) = texel(u, self.width);
+        let (y, iy) = texel(v, self.height);
         let at = |x: usize, y: usize| {
-            let [r, g, b] =
-                self.pixels[y.min(self.height - 1) * self.width + x.min(self.width - 1)];
+            let [r, g, b] = self.pixels[y * self.width + x];
             DVec3::new(r.into(), g.into(), b.into())
         };
         if !smooth {
-            return at(x.round() as usize, y.round() as usize);
+            return at(ix, iy);
         }
-        let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-        let (fx, fy) = (x.fract(), y.fract());
-        let top = at(x0, y0).lerp(at(x0 + 1, y0), fx);
-        let bottom = at(x0, y0 + 1).lerp(at(x0 + 1, y0 + 1), fx);
-        top.lerp(bottom, fy)
+        let (fx, fy) = (x - ix as f64, y - iy as f64);
+        let next = |i: usize, n: usize| if i + 1 == n { 0 } else { i + 1 };
+        let (jx, jy) = (next(ix, self.width), next(iy, self.height));
+        at(ix, iy) * ((1.0 - fx) * (1.0 - fy))
+            + at(jx, iy) * (fx * (1.0 - fy))
+            + at(ix, jy) * ((1.0 - fx) * fy)
+            + at(jx, jy) * (fx * fy)
     }
 }
 
@@ -144,13 +161,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn plain_images_parse_and_sample() {
-        let image = PlainImage::parse(b"2 1\n\xff\x00\x00\x00\x00\xff").unwrap();
-        assert_eq!((image.width, image.height), (2, 1));
-        assert_eq!(image.sample(0.0, 0.5, false), DVec3::X);
-        assert_eq!(image.sample(1.0, 0.5, false), DVec3::Z);
-        let mid = image.sample(0.5, 0.5, true);
-        assert!((mid - DVec3::new(0.5, 0.0, 0.5)).length() < 1e-9);
+    fn plain_images_are_looked_up_as_rayshade_does() {
+        // 2 x 2: the file's first row red, green; its second blue, white.
+        let image =
+            PlainImage::parse(b"2 2\n\xff\x00\x00\x00\xff\x00\x00\x00\xff\xff\xff\xff").unwrap();
+        assert_eq!((image.width, image.height), (2, 2));
+        // The first row of the file is v = 0; column floor(u W), row floor(v H).
+        assert_eq!(image.sample(0.0, 0.0, false), DVec3::X);
+        assert_eq!(image.sample(0.49, 0.49, false), DVec3::X);
+        assert_eq!(image.sample(0.5, 0.0, false), DVec3::Y);
+        assert_eq!(image.sample(0.0, 0.5, false), DVec3::Z);
+        assert_eq!(image.sample(0.75, 0.75, false), DVec3::ONE);
+        // Tiling: 1.25 and -0.75 are 0.25.
+        assert_eq!(image.sample(1.25, -0.75, false), DVec3::X);
+        assert_eq!(image.sample(-1e-18, 0.0, false), DVec3::Y);
+        // Smooth: texel values sit at whole positions; at u W = 0.5 the
+        // blend is half red, half green, and at the last column it wraps.
+        let mid = image.sample(0.25, 0.0, true);
+        assert!((mid - DVec3::new(0.5, 0.5, 0.0)).length() < 1e-9, "{mid}");
+        let wrapped = image.sample(0.75, 0.0, true);
+        assert!(
+            (wrapped - DVec3::new(0.5, 0.5, 0.0)).length() < 1e-9,
+            "{wrapped}"
+        );
+        let centre = image.sample(0.25, 0.25, true);
+        assert!((centre - DVec3::splat(0.5)).length() < 1e-9, "{centre}");
+        assert_eq!(image.sample(f64::NAN, f64::INFINITY, true), DVec3::X);
     }
 
     #[test]

@@ -252,19 +252,25 @@ impl<'w> Tracer<'w> {
         };
         let point = ray.at(hit.t);
         let material = &self.world.materials[hit.material as usize];
+        let entering = ray.direction.dot(hit.normal) < 0.0;
+        // Surfaces are lit on whichever side the ray sees. rayshade turns
+        // the normal towards the ray before textures bend it, and never
+        // after: a bump may tilt it past the horizon, as in its pictures.
+        let facing = if entering { hit.normal } else { -hit.normal };
         // Textures change a copy of the surface; without any, it is read
         // where it is.
         let shaded;
-        let (surface, shading_normal) = if material.textures.is_empty() {
-            (&material.surface, hit.normal)
+        let (surface, normal) = if material.textures.is_empty() {
+            (&material.surface, facing)
         } else {
             let mut shading = ShadingPoint {
                 surface: material.surface,
-                normal: hit.normal,
+                normal: facing,
             };
             let mut context = HitContext {
                 ray,
                 uv: hit.uv,
+                u_direction: hit.u_direction,
                 sample,
                 samples_per_side: self.samples_per_side,
                 rng: &mut *rng,
@@ -274,13 +280,6 @@ impl<'w> Tracer<'w> {
             }
             shaded = shading;
             (&shaded.surface, shaded.normal)
-        };
-        let entering = ray.direction.dot(hit.normal) < 0.0;
-        // Opaque surfaces are lit on whichever side the ray sees.
-        let normal = if shading_normal.dot(ray.direction) < 0.0 {
-            shading_normal
-        } else {
-            -shading_normal
         };
         let mut color = surface.ambient * self.ambient_light;
         let mirror = ray.direction - 2.0 * ray.direction.dot(normal) * normal;

@@ -259,7 +259,7 @@ impl Shape {
             Shape::Sphere { center, radius } => {
                 sphere_hit(*center, *radius, ray, t_min, t_max, with_uv)
             }
-            Shape::Box { low, high } => box_hit(*low, *high, ray, t_min, t_max, with_uv),
+            Shape::Box { low, high } => box_hit(*low, *high, ray, t_min, t_max),
             Shape::Plane { point, normal } => {
                 let t = plane_t(*point, *normal, ray)?;
                 (t > t_min && t < t_max).then(|| {
@@ -294,6 +294,27 @@ impl Shape {
             Shape::Heightfield(field) => field.hit(ray, t_min, t_max),
             Shape::Nothing => None,
         }
+    }
+}
+
+impl Shape {
+    /// The direction in which u grows at `point` on the shape (its own
+    /// space), where uv bump textures tilt the normal: around the axis of
+    /// spheres and cones; x where rayshade gives a shape no such direction.
+    pub fn u_direction(&self, point: DVec3) -> DVec3 {
+        let around = |offset: DVec3, across: [DVec3; 2]| {
+            let (x, y) = (offset.dot(across[0]), offset.dot(across[1]));
+            (across[1] * x - across[0] * y).try_normalize()
+        };
+        match self {
+            Shape::Sphere { center, .. } => {
+                let d = point - *center;
+                DVec3::new(-d.y, d.x, 0.0).try_normalize()
+            }
+            Shape::Cone(cone) => around(point - cone.base, cone.across),
+            _ => None,
+        }
+        .unwrap_or(DVec3::X)
     }
 }
 
@@ -366,29 +387,87 @@ fn sphere_hit(
     let t = [t0, t1].into_iter().find(|t| *t > t_min && *t < t_max)?;
     let normal = (ray.at(t) - center) / radius;
     let uv = if with_uv {
-        DVec2::new(
-            normal.y.atan2(normal.x) / std::f64::consts::TAU + 0.5,
-            normal.z.clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
-        )
+        sphere_uv(normal)
     } else {
         DVec2::ZERO
     };
     Some(ShapeHit { t, normal, uv })
 }
 
-fn box_hit(
-    low: DVec3,
-    high: DVec3,
-    ray: &Ray,
-    t_min: f64,
-    t_max: f64,
-    with_uv: bool,
-) -> Option<ShapeHit> {
-    let inverse = ray.inverse_direction;
-    let t0 = (low - ray.origin) * inverse;
-    let t1 = (high - ray.origin) * inverse;
-    let near = t0.min(t1);
-    let far = t0.max(t1);
+/// rayshade's uv on a sphere at unit `direction` from its centre: u the
+/// turn from +x towards +y, 0 at the poles; v from 0 at the -z pole to 1
+/// at the +z pole.
+pub fn sphere_uv(direction: DVec3) -> DVec2 {
+    let v = (-direction.z).clamp(-1.0, 1.0).acos() / std::f64::consts::PI;
+    let u = if v < EPSILON || (v - 1.0).abs() < EPSILON {
+        0.0
+    } else {
+        turn(direction.x, direction.y)
+    };
+    DVec2::new(u, v)
+}
+
+/// The angle from +x to (x, y), as a fraction of a turn in [0, 1).
+fn turn(x: f64, y: f64) -> f64 {
+    let angle = y.atan2(x);
+    let angle = if angle < 0.0 {
+        angle + std::f64::consts::TAU
+    } else {
+        angle
+    };
+    (angle / std::f64::consts::TAU).min(1.0 - f64::EPSILON)
+}
+
+/// rayshade's closeness test for positions and directions.
+const EPSILON: f64 = 1e-5;
+
+/// The directions across a cylinder's or cone's `axis` that rayshade's
+/// canonical frame (`CoordSysTransform`) gives its x and y: u is measured
+/// from the first towards the second, so textures start where rayshade's
+/// do.
+pub fn rayshade_across(axis: DVec3) -> [DVec3; 2] {
+    let turn_axis = if 1.0 - axis.z.abs() < EPSILON {
+        DVec3::X
+    } else {
+        DVec3::new(axis.y, -axis.x, 0.0).normalize()
+    };
+    let angle = -axis.z.clamp(-1.0, 1.0).acos();
+    let (sin, cos) = angle.sin_cos();
+    let [n1, n2, n3] = turn_axis.to_array();
+    // The first two rows of rayshade's rotation matrix (row vectors).
+    let x = DVec3::new(
+        n1 * n1 + (1.0 - n1 * n1) * cos,
+        n1 * n2 * (1.0 - cos) + n3 * sin,
+        n1 * n3 * (1.0 - cos) - n2 * sin,
+    );
+    let y = DVec3::new(
+        n1 * n2 * (1.0 - cos) - n3 * sin,
+        n2 * n2 + (1.0 - n2 * n2) * cos,
+        n2 * n3 * (1.0 - cos) + n1 * sin,
+    );
+    [x, y]
+}
+
+/// A box has no uv of its own in rayshade: a uv texture reads (0, 0) all
+/// over it.
+fn box_hit(low: DVec3, high: DVec3, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+    // Each face's distance by division, as rayshade finds it: a hit point
+    // from the reciprocal's product lands a last bit off the face more
+    // often, which a checker's cell boundary on the face turns into dots.
+    let (mut near, mut far) = (DVec3::splat(f64::NEG_INFINITY), DVec3::splat(f64::INFINITY));
+    for axis in 0..3 {
+        let (origin, direction) = (ray.origin[axis], ray.direction[axis]);
+        if direction == 0.0 {
+            if origin < low[axis] || origin > high[axis] {
+                return None;
+            }
+            continue;
+        }
+        let t0 = (low[axis] - origin) / direction;
+        let t1 = (high[axis] - origin) / direction;
+        near[axis] = t0.min(t1);
+        far[axis] = t0.max(t1);
+    }
     let t_near = near.max_element();
     let t_far = far.min_element();
     if t_near > t_far {
@@ -416,18 +495,11 @@ fn box_hit(
     let p = ray.at(t);
     let mid = (low + high) * 0.5;
     normal[axis] = if p[axis] >= mid[axis] { 1.0 } else { -1.0 };
-    let uv = if with_uv {
-        let size = (high - low).max(DVec3::splat(f64::MIN_POSITIVE));
-        let local = (p - low) / size;
-        match axis {
-            0 => DVec2::new(local.y, local.z),
-            1 => DVec2::new(local.x, local.z),
-            _ => DVec2::new(local.x, local.y),
-        }
-    } else {
-        DVec2::ZERO
-    };
-    Some(ShapeHit { t, normal, uv })
+    Some(ShapeHit {
+        t,
+        normal,
+        uv: DVec2::ZERO,
+    })
 }
 
 fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64) -> Shape {
@@ -441,7 +513,7 @@ fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64) -> Shape {
                 length,
                 base_radius: base_radius.abs(),
                 slope: (apex_radius.abs() - base_radius.abs()) / length,
-                across: perpendiculars(axis),
+                across: rayshade_across(axis),
             })
         }
         _ => Shape::Nothing,
@@ -475,8 +547,8 @@ impl Cone {
             let radial = (radial_origin + radial_direction * t).try_normalize()?;
             let normal = (radial - self.axis * k).normalize();
             let uv = if with_uv {
-                let angle = radial.dot(self.across[1]).atan2(radial.dot(self.across[0]));
-                DVec2::new(angle / std::f64::consts::TAU + 0.5, height / self.length)
+                let u = turn(radial.dot(self.across[0]), radial.dot(self.across[1]));
+                DVec2::new(u, height / self.length)
             } else {
                 DVec2::ZERO
             };
@@ -631,7 +703,9 @@ impl Heightfield {
             self.vertex(i, j + 1),
         ];
         let mut nearest: Option<ShapeHit> = None;
-        for [a, b, c] in [[0, 1, 2], [0, 2, 3]] {
+        // Split as rayshade splits a cell: along the diagonal from
+        // (i + 1, j) to (i, j + 1).
+        for [a, b, c] in [[0, 1, 3], [1, 2, 3]] {
             let (Some(a), Some(b), Some(c)) = (corners[a], corners[b], corners[c]) else {
                 continue;
             };

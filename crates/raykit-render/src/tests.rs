@@ -655,7 +655,7 @@ fn every_light_kind_lights_a_facing_wall() {
     for light in [
         "light 1 point 0 -5 0",
         "light 1 directional 0 -1 0",
-        "light 1 spot 0 -5 0 0 0 0 1",
+        "light 1 spot 0 -5 0 0 0 0 1 30 40",
         "light 1 extended 0.5 0 -5 0",
         "light 1 area -1 -5 -1 1 -5 -1 2 -1 -5 1 2",
     ] {
@@ -896,4 +896,59 @@ fn a_data_file_is_looked_for_in_the_search_folders_in_order() {
         None
     );
     std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn sphere_uv_turns_from_x_towards_y_and_rises_from_the_lower_pole() {
+    use crate::shapes::sphere_uv;
+    let close = |a: glam::DVec2, u: f64, v: f64| (a.x - u).abs() < 1e-12 && (a.y - v).abs() < 1e-12;
+    assert!(close(sphere_uv(DVec3::X), 0.0, 0.5));
+    assert!(close(sphere_uv(DVec3::Y), 0.25, 0.5));
+    assert!(close(sphere_uv(-DVec3::X), 0.5, 0.5));
+    assert!(close(sphere_uv(-DVec3::Y), 0.75, 0.5));
+    assert!(close(sphere_uv(-DVec3::Z), 0.0, 0.0));
+    assert!(close(sphere_uv(DVec3::Z), 0.0, 1.0));
+}
+
+#[test]
+fn cylinders_measure_u_from_rayshades_canonical_frame() {
+    use crate::shapes::rayshade_across;
+    let close = |a: DVec3, b: DVec3| (a - b).length() < 1e-12;
+    let [x, y] = rayshade_across(DVec3::Z);
+    assert!(close(x, DVec3::X) && close(y, DVec3::Y));
+    // Along x, rayshade turns its canonical z about -y by -90 degrees.
+    let [x, y] = rayshade_across(DVec3::X);
+    assert!(close(x, -DVec3::Z) && close(y, DVec3::Y), "{x} {y}");
+    // Whatever the axis, the two are a right-handed frame around it.
+    let axis = DVec3::new(1.0, 2.0, -0.5).normalize();
+    let [x, y] = rayshade_across(axis);
+    assert!(close(x.cross(y), axis), "{x} {y}");
+}
+
+#[test]
+fn heightfield_cells_split_along_rayshades_diagonal() {
+    // 2 x 2 altitudes, only the corner (1, 1) raised. rayshade splits the
+    // cell from (1, 0) to (0, 1), so below that diagonal the field is flat.
+    let mut bytes = 2i32.to_ne_bytes().to_vec();
+    for h in [0.0f32, 0.0, 0.0, 1.0] {
+        bytes.extend(h.to_ne_bytes());
+    }
+    let field = crate::shapes::Heightfield::parse(&bytes).unwrap();
+    let s = Shape::Heightfield(std::sync::Arc::new(field));
+    assert_hit(
+        &s,
+        &ray([0.6, 0.3, 5.0], [0.0, 0.0, -1.0]),
+        5.0,
+        [0.0, 0.0, 1.0],
+    );
+    // Above it, the plane through (1, 0, 0), (1, 1, 1) and (0, 1, 0).
+    let hit = s
+        .hit(
+            &ray([0.8, 0.6, 5.0], [0.0, 0.0, -1.0]),
+            0.0,
+            f64::INFINITY,
+            false,
+        )
+        .unwrap();
+    assert!((hit.t - (5.0 - 0.4)).abs() < 1e-9, "{}", hit.t);
 }

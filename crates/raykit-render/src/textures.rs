@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use glam::{DAffine3, DMat3, DVec2, DVec3};
 use raykit_diagnostics::Diagnostic;
+use raykit_parser::ast::MappingKind;
 use raykit_scene::textures::{ImageTexture, Mapping};
 use raykit_scene::{Scene, SurfaceAttributes, Texture, TextureKind};
 
@@ -120,6 +121,41 @@ pub struct Cloud {
 pub struct TextureUse {
     pub pattern: Pattern,
     pub texture_from_world: DAffine3,
+    /// Where the uv textures (stripe, image) read their coordinates.
+    pub uv_space: Option<Box<UvSpace>>,
+}
+
+/// rayshade's way to a uv texture's coordinates: the mapping reads the
+/// point in the space the texture was attached in (not moved by the
+/// texture's own transformation), and then that transformation, inverted,
+/// moves the point (u, v, 0) in the uv plane.
+#[derive(Clone, Debug)]
+pub struct UvSpace {
+    object_from_world: DAffine3,
+    world_from_object: DMat3,
+    uv_from_mapped: DAffine3,
+    /// The texture's own linear part: rayshade mixes the directions of u
+    /// and v (and the normal) by its rows.
+    texture: DMat3,
+}
+
+impl UvSpace {
+    pub fn new(world_from_object: DAffine3, texture: DAffine3) -> UvSpace {
+        UvSpace {
+            object_from_world: world_from_object.inverse(),
+            world_from_object: world_from_object.matrix3,
+            uv_from_mapped: texture.inverse(),
+            texture: texture.matrix3,
+        }
+    }
+}
+
+/// The coordinates of a point on a surface and the directions, in the
+/// world, in which they grow.
+struct SurfaceCoordinates {
+    uv: DVec2,
+    du: DVec3,
+    dv: DVec3,
 }
 
 /// The surface and normal at a point, as textures change them.
@@ -134,6 +170,8 @@ pub struct HitContext<'a> {
     pub ray: &'a Ray,
     /// The primitive's own surface coordinates at the hit.
     pub uv: DVec2,
+    /// The direction in the world in which the primitive's u grows.
+    pub u_direction: DVec3,
     /// The pixel sample's stratum, of `samples_per_side` squared.
     pub sample: u32,
     pub samples_per_side: u32,
@@ -281,9 +319,16 @@ pub fn prepare_texture(
         Some(transform) => world_from_object * transform.matrix,
         None => world_from_object,
     };
+    let texture_matrix = texture
+        .transform
+        .as_ref()
+        .map_or(DAffine3::IDENTITY, |t| t.matrix);
+    let uv_space = matches!(pattern, Pattern::Stripe { .. } | Pattern::Image { .. })
+        .then(|| Box::new(UvSpace::new(world_from_object, texture_matrix)));
     Ok(TextureUse {
         pattern,
         texture_from_world: world_from_texture.inverse(),
+        uv_space,
     })
 }
 
@@ -299,11 +344,48 @@ impl TextureUse {
 
     /// Whether the texture reads the primitive's own uv coordinates.
     pub fn maps_by_uv(&self) -> bool {
-        use raykit_parser::ast::MappingKind;
         match &self.pattern {
             Pattern::Stripe { mapping, .. } => mapping.kind == MappingKind::Uv,
             Pattern::Image { texture, .. } => texture.mapping.kind == MappingKind::Uv,
             _ => false,
+        }
+    }
+
+    /// The uv coordinates of a uv texture at `world`, as rayshade finds
+    /// them (see [`UvSpace`]).
+    fn surface_coordinates(
+        &self,
+        mapping: &Mapping,
+        world: DVec3,
+        hit: &HitContext<'_>,
+        normal: DVec3,
+    ) -> SurfaceCoordinates {
+        let Some(space) = &self.uv_space else {
+            return SurfaceCoordinates {
+                uv: hit.uv,
+                du: DVec3::X,
+                dv: DVec3::Y,
+            };
+        };
+        let (uv, du, dv) = match mapping.kind {
+            MappingKind::Uv => (hit.uv, hit.u_direction, normal.cross(hit.u_direction)),
+            _ => {
+                let (uv, du, dv) =
+                    mapped_uv(mapping, space.object_from_world.transform_point3(world));
+                (
+                    uv,
+                    space.world_from_object * du,
+                    space.world_from_object * dv,
+                )
+            }
+        };
+        let moved = space.uv_from_mapped.transform_point3(uv.extend(0.0));
+        let m = space.texture;
+        let mix = |row: DVec3| row.x * du + row.y * dv + row.z * normal;
+        SurfaceCoordinates {
+            uv: moved.truncate(),
+            du: mix(m.x_axis).normalize_or_zero(),
+            dv: mix(m.y_axis).normalize_or_zero(),
         }
     }
 
@@ -312,10 +394,7 @@ impl TextureUse {
         let p = self.texture_from_world.transform_point3(world);
         match &self.pattern {
             Pattern::Checker(surface) => {
-                let parity = noise::floor(p.x) + noise::floor(p.y) + noise::floor(p.z);
-                // Odd: as `parity.rem_euclid(2.0) >= 1.0`, without its
-                // library call (doubles beyond 2^53 are all even).
-                if parity.abs() < 9_007_199_254_740_992.0 && parity as i64 & 1 == 1 {
+                if checker_cell_is_odd(p) {
                     point.surface = *surface;
                 }
             }
@@ -357,8 +436,12 @@ impl TextureUse {
                 lambda,
                 octaves,
             } => {
+                // rayshade adds the offset to each component and, unlike
+                // its other bumps, leaves the normal unnormalised: longer
+                // than 1, it brightens the diffuse and sharpens the
+                // highlight, which its pictures show as white blotches.
                 let displacement = noise::vector_fbm(p, *omega, *lambda, *octaves);
-                bump(point, DVec3::splat(*offset) + displacement * *scale);
+                point.normal += DVec3::splat(*offset) + displacement * *scale;
             }
             Pattern::Blotch { blend, surface } => {
                 let value = noise::noise(p);
@@ -372,28 +455,19 @@ impl TextureUse {
             Pattern::Stripe {
                 surface,
                 width,
-                bump: amount,
+                bump,
                 mapping,
             } => {
-                let (u, _) = map_uv(mapping, p, hit.uv);
-                let u = u.rem_euclid(1.0);
-                if u < *width {
-                    point.surface = *surface;
-                    // The stripe's edges are bumped across u.
-                    let edge = (u / width.max(1e-9) * std::f64::consts::PI).cos();
-                    bump(point, DVec3::splat(amount * edge * 0.1));
-                }
+                let at = self.surface_coordinates(mapping, world, hit, point.normal);
+                stripe(at, *surface, *width, *bump, point);
             }
             Pattern::Image {
                 image,
                 texture,
                 textsurf,
             } => {
-                let (u, v) = map_uv(&texture.mapping, p, hit.uv);
-                if let Some(surface) = textsurf {
-                    point.surface = *surface;
-                }
-                apply_image(image, texture, u, v, point);
+                let at = self.surface_coordinates(&texture.mapping, world, hit, point.normal);
+                apply_image(image, texture, textsurf.as_ref(), at, point);
             }
             Pattern::Gloss { spread } => {
                 let offset = square_point(hit.sample, hit.samples_per_side, hit.rng);
@@ -436,6 +510,24 @@ impl TextureUse {
             }
         }
     }
+}
+
+/// rayshade's checker cells: along each axis the whole part of the
+/// coordinate above 0, and of 1 minus it at 0 and below, so the cell at
+/// 0 is 1, not 0; a point is in the texture's surface when the three add
+/// up odd.
+pub fn checker_cell_is_odd(p: DVec3) -> bool {
+    let cell = |v: f64| {
+        let whole = if v > 0.0 { v } else { 1.0 - v };
+        // C converts to int by truncation; out of range it is undefined,
+        // and here the largest int.
+        if whole < 2_147_483_648.0 {
+            whole as i64
+        } else {
+            i64::from(i32::MAX)
+        }
+    };
+    (cell(p.x) + cell(p.y) + cell(p.z)) & 1 == 1
 }
 
 fn scale_colour(surface: &mut SurfaceAttributes, color: DVec3) {
@@ -579,66 +671,188 @@ fn blend_surface(into: &mut SurfaceAttributes, other: &SurfaceAttributes, t: f64
     into.transp += (other.transp - into.transp) * t;
 }
 
-/// The u, v of a mapping; for `uv`, the primitive's own coordinates.
-fn map_uv(mapping: &Mapping, p: DVec3, uv: DVec2) -> (f64, f64) {
-    use raykit_parser::ast::MappingKind as M;
-    let (origin, up, across) = match mapping.axes {
-        Some([origin, up, across]) => (origin, up, across),
+/// rayshade's `MakeBump`: the normal tilted by `fu` along `n x dv` and by
+/// `-fv` along `n x du`.
+fn make_bump(point: &mut ShadingPoint, du: DVec3, dv: DVec3, fu: f64, fv: f64) {
+    let n = point.normal;
+    point.normal = (n + fu * n.cross(dv) - fv * n.cross(du))
+        .try_normalize()
+        .unwrap_or(n);
+}
+
+/// rayshade's stripe: a band `width` wide along both u = 0 and v = 0 of
+/// every unit cell takes the stripe's surface; between it and the flat
+/// middle of the cell, a bevel a band wide is bumped by `bump`, each of
+/// its four sides (split by the cell's diagonals) outwards.
+fn stripe(
+    at: SurfaceCoordinates,
+    surface: SurfaceAttributes,
+    width: f64,
+    bump: f64,
+    point: &mut ShadingPoint,
+) {
+    let u = at.uv.x - at.uv.x.floor();
+    let v = at.uv.y - at.uv.y.floor();
+    if u > 2.0 * width && v > 2.0 * width && u <= 1.0 - width && v <= 1.0 - width {
+        return;
+    }
+    if u < width || v < width {
+        point.surface = surface;
+        return;
+    }
+    let u = (u - width) / (1.0 - width);
+    let v = (v - width) / (1.0 - width);
+    let (fu, fv) = match (v < u, v < 1.0 - u) {
+        (true, true) => (0.0, -bump),
+        (true, false) => (bump, 0.0),
+        (false, true) => (-bump, 0.0),
+        (false, false) => (0.0, bump),
+    };
+    make_bump(point, at.du, at.dv, fu, fv);
+}
+
+/// (u, v) of a projection at `p` in the space the texture was attached
+/// in, and the directions of u and v there, as rayshade's mappings give
+/// them.
+fn mapped_uv(mapping: &Mapping, p: DVec3) -> (DVec2, DVec3, DVec3) {
+    use std::f64::consts::{PI, TAU};
+    const EPSILON: f64 = 1e-5;
+    let (center, up, u_axis) = match mapping.axes {
+        Some([center, up, u_axis]) => (center, up, u_axis),
         None => (DVec3::ZERO, DVec3::Z, DVec3::X),
     };
-    let q = p - origin;
-    let third = up.cross(across);
+    // The angle about the up axis, from u_axis, as a fraction of a turn.
+    let turn = |x: f64, y: f64, r: f64| {
+        let t = (x / r).clamp(-1.0, 1.0).acos() / TAU;
+        if y < 0.0 {
+            1.0 - t
+        } else {
+            t
+        }
+    };
     match mapping.kind {
-        M::Uv => (uv.x, uv.y),
-        M::Planar => (q.dot(across), q.dot(up)),
-        M::Cylindrical => {
-            let angle = q.dot(third).atan2(q.dot(across));
-            (angle / std::f64::consts::TAU + 0.5, q.dot(up))
+        MappingKind::Planar => match mapping.axes {
+            None => (
+                DVec2::new(p.x - center.x, p.y - center.y),
+                DVec3::X,
+                DVec3::Y,
+            ),
+            Some(_) => {
+                // The coordinates of p in the basis (U, V, U x V).
+                let basis = DMat3::from_cols(u_axis, up, u_axis.cross(up));
+                let q = basis.inverse() * (p - center);
+                let q = if q.is_finite() { q } else { DVec3::ZERO };
+                (
+                    q.truncate(),
+                    u_axis.normalize_or_zero(),
+                    up.normalize_or_zero(),
+                )
+            }
+        },
+        MappingKind::Cylindrical | MappingKind::Spherical => {
+            let norm = up.normalize_or_zero();
+            let v_axis = norm.cross(u_axis).normalize_or_zero();
+            let u_axis = v_axis.cross(norm).normalize_or_zero();
+            let q = p - center;
+            let (nx, ny) = (u_axis.dot(q), v_axis.dot(q));
+            let du = norm.cross(p).normalize_or_zero();
+            if mapping.kind == MappingKind::Cylindrical {
+                let r = nx.hypot(ny);
+                let u = if r < EPSILON { 0.0 } else { turn(nx, ny, r) };
+                return (DVec2::new(u, norm.dot(q)), du, norm);
+            }
+            let Some(d) = q.try_normalize() else {
+                return (DVec2::ZERO, du, norm);
+            };
+            let phi = (-norm.dot(d)).clamp(-1.0, 1.0).acos();
+            let v = phi / PI;
+            let u = if v < EPSILON || (v - 1.0).abs() < EPSILON {
+                0.0
+            } else {
+                let t = u_axis.dot(d) / phi.sin();
+                let t = if t > 1.0 {
+                    0.0
+                } else if t < -1.0 {
+                    0.5
+                } else {
+                    t.acos() / TAU
+                };
+                if v_axis.dot(d) > 0.0 {
+                    t
+                } else {
+                    1.0 - t
+                }
+            };
+            (DVec2::new(u, v), du, norm)
         }
-        M::Spherical => {
-            let angle = q.dot(third).atan2(q.dot(across));
-            let r = q.length().max(1e-12);
-            let polar = (q.dot(up) / r).clamp(-1.0, 1.0).acos();
-            (
-                angle / std::f64::consts::TAU + 0.5,
-                1.0 - polar / std::f64::consts::PI,
-            )
-        }
+        MappingKind::Uv => (DVec2::ZERO, DVec3::X, DVec3::Y),
     }
 }
 
+/// rayshade's `TileValue`: whether an image tiled `tile` times leaves the
+/// point at (u, v) untouched. 0 repeats for ever; a positive count keeps
+/// the image to [0, count]; a negative one leaves out [0, -count].
+fn outside_tiles(tile: [f64; 2], u: f64, v: f64) -> bool {
+    const NONE: f64 = 0.001;
+    let [tu, tv] = tile;
+    if tu.abs() < NONE && tv.abs() < NONE {
+        return false;
+    }
+    if tu < -NONE && tv < -NONE && (u > -tu || u < 0.0 || v > -tv || v < 0.0) {
+        return false;
+    }
+    (tu > NONE && (u > tu || u < 0.0))
+        || (tv > NONE && (v > tv || v < 0.0))
+        || (tu < -NONE && u > 0.0 && u < -tu)
+        || (tv < -NONE && v > 0.0 && v < -tv)
+}
+
+/// An image texture at `at`, as rayshade applies it: without a component
+/// the image's colour scales the ambient, diffuse and specular colours
+/// (of `textsurf` when there is one); a colour component scales that
+/// colour by the image mapped into `range`; a number component by the
+/// red channel so mapped; `bump` tilts the normal by the red channel's
+/// change to the next texel across and up.
 fn apply_image(
     image: &PlainImage,
     texture: &ImageTexture,
-    u: f64,
-    v: f64,
+    textsurf: Option<&SurfaceAttributes>,
+    at: SurfaceCoordinates,
     point: &mut ShadingPoint,
 ) {
     use raykit_parser::ast::Component as C;
-    let [tile_u, tile_v] = texture.tile;
-    // Outside the tiles nothing changes.
-    if (tile_u > 0.0 && (u < 0.0 || u > tile_u)) || (tile_v > 0.0 && (v < 0.0 || v > tile_v)) {
+    let (u, v) = (at.uv.x, at.uv.y);
+    if outside_tiles(texture.tile, u, v) {
         return;
     }
-    let color = image.sample(u.rem_euclid(1.0), v.rem_euclid(1.0), texture.smooth);
-    let scalar = color.dot(DVec3::splat(1.0 / 3.0));
-    let ranged = texture.low + (texture.high - texture.low) * scalar;
+    let color = image.sample(u, v, texture.smooth);
+    let ranged = |value: f64| texture.low + value * (texture.high - texture.low);
     if texture.components.is_empty() {
-        point.surface.diffuse *= color;
-        point.surface.ambient *= color;
+        let mut surface = textsurf.copied().unwrap_or(point.surface);
+        surface.ambient *= color;
+        surface.diffuse *= color;
+        surface.specular *= color;
+        point.surface = surface;
         return;
     }
+    let ranged_color = DVec3::from_array(color.to_array().map(ranged));
     for component in &texture.components {
+        let surface = &mut point.surface;
         match component {
-            C::Ambient => point.surface.ambient *= color,
-            C::Diffuse => point.surface.diffuse *= color,
-            C::Body => point.surface.body *= color,
-            C::Specular => point.surface.specular *= color,
-            C::Reflect => point.surface.reflect *= ranged,
-            C::Transp => point.surface.transp *= ranged,
-            C::Specpow => point.surface.specpow *= ranged,
-            C::Index => point.surface.index *= ranged,
-            C::Bump => bump(point, DVec3::splat(ranged * 0.1)),
+            C::Ambient => surface.ambient *= ranged_color,
+            C::Diffuse => surface.diffuse *= ranged_color,
+            C::Body => surface.body *= ranged_color,
+            C::Specular => surface.specular *= ranged_color,
+            C::Reflect => surface.reflect *= ranged(color.x),
+            C::Transp => surface.transp *= ranged(color.x),
+            C::Specpow => surface.specpow *= ranged(color.x),
+            C::Index => surface.index *= ranged(color.x),
+            C::Bump => {
+                let (w, h) = (image.width as f64, image.height as f64);
+                let across = image.sample(u + 1.0 / w, v, texture.smooth).x - color.x;
+                let up = image.sample(u, v + 1.0 / h, texture.smooth).x - color.x;
+                make_bump(point, at.du, at.dv, ranged(across), ranged(up));
+            }
         }
     }
 }
@@ -665,12 +879,17 @@ mod tests {
         let texture = TextureUse {
             pattern,
             texture_from_world: DAffine3::IDENTITY,
+            uv_space: Some(Box::new(UvSpace::new(
+                DAffine3::IDENTITY,
+                DAffine3::IDENTITY,
+            ))),
         };
         let ray = Ray::new(origin, (world - origin).normalize());
         let mut rng = Rng::for_pixel(1, 2, 3);
         let mut hit = HitContext {
             ray: &ray,
             uv: DVec2::ZERO,
+            u_direction: DVec3::X,
             sample,
             samples_per_side: 4,
             rng: &mut rng,
@@ -860,5 +1079,168 @@ mod tests {
         // On a flat top the slope term is 0.
         let sloped = apply_at(mount(0.3), at, DVec3::Z * 9.0, 0).surface;
         assert_eq!(sloped.diffuse, flat.diffuse);
+    }
+
+    /// `pattern` at `world` on the plane z = 0 seen from above.
+    fn from_above(pattern: Pattern, x: f64, y: f64) -> ShadingPoint {
+        apply_at(pattern, DVec3::new(x, y, 0.0), DVec3::new(x, y, 9.0), 0)
+    }
+
+    fn planar_stripe(width: f64, bump: f64) -> Pattern {
+        let mut stripe_surface = surface();
+        stripe_surface.diffuse = DVec3::Y;
+        Pattern::Stripe {
+            surface: stripe_surface,
+            width,
+            bump,
+            mapping: Mapping {
+                kind: MappingKind::Planar,
+                axes: None,
+            },
+        }
+    }
+
+    #[test]
+    fn stripes_run_along_u_and_v_with_a_bevel_inside_each_cell() {
+        let stripe = |x, y| from_above(planar_stripe(0.1, 1.0), x, y);
+        // Bands along both u = 0 and v = 0 take the stripe's surface, flat.
+        for (x, y) in [(0.05, 0.5), (0.5, 0.05), (3.05, -0.95)] {
+            let point = stripe(x, y);
+            assert_eq!(point.surface.diffuse, DVec3::Y, "({x}, {y})");
+            assert_eq!(point.normal, DVec3::Z);
+        }
+        // The middle of a cell is left as it is.
+        let middle = stripe(0.5, 0.5);
+        assert_eq!(middle.surface.diffuse, DVec3::splat(0.8));
+        assert_eq!(middle.normal, DVec3::Z);
+        // The bevel between: each side, split by the cell's diagonals,
+        // tilted by rayshade's MakeBump, n + fu (n x dv) - fv (n x du),
+        // with du = x and dv = y on this plane.
+        let n = std::f64::consts::FRAC_1_SQRT_2;
+        let sides = [
+            ((0.15, 0.5), DVec3::new(n, 0.0, n)),  // left: fu = -1
+            ((0.95, 0.5), DVec3::new(-n, 0.0, n)), // right: fu = 1
+            ((0.5, 0.15), DVec3::new(0.0, n, n)),  // bottom: fv = -1
+            ((0.5, 0.95), DVec3::new(0.0, -n, n)), // top: fv = 1
+        ];
+        for ((x, y), expected) in sides {
+            let point = stripe(x, y);
+            assert_eq!(point.surface.diffuse, DVec3::splat(0.8), "({x}, {y})");
+            assert!(
+                (point.normal - expected).length() < 1e-12,
+                "({x}, {y}): {}",
+                point.normal
+            );
+        }
+    }
+
+    #[test]
+    fn checker_cells_count_zero_as_one_as_rayshade_does() {
+        assert!(!checker_cell_is_odd(DVec3::splat(0.5)));
+        assert!(checker_cell_is_odd(DVec3::new(0.0, 0.5, 0.5)));
+        assert!(!checker_cell_is_odd(DVec3::new(1e-300, 0.5, 0.5)));
+        assert!(checker_cell_is_odd(DVec3::new(-0.5, 0.5, 0.5)));
+        assert!(!checker_cell_is_odd(DVec3::new(-1.0, 0.5, 0.5)));
+        assert!(!checker_cell_is_odd(DVec3::new(1.5, 2.5, 3.5)));
+        assert!(checker_cell_is_odd(DVec3::new(1.5, 2.5, 4.5)));
+    }
+
+    #[test]
+    fn fbmbump_adds_its_offset_to_each_component_and_leaves_the_normal_long() {
+        let fbmbump = |offset, scale| Pattern::FbmBump {
+            offset,
+            scale,
+            omega: noise::fbm_omega(0.5, 2.0),
+            lambda: 2.0,
+            octaves: 3,
+        };
+        let flat = apply_at(fbmbump(0.3, 0.0), POINT, POINT + DVec3::Z, 0);
+        assert_eq!(flat.normal, DVec3::new(0.3, 0.3, 1.3));
+        let displacement = noise::vector_fbm(POINT, noise::fbm_omega(0.5, 2.0), 2.0, 3);
+        let bumped = apply_at(fbmbump(0.3, 2.0), POINT, POINT + DVec3::Z, 0);
+        assert_eq!(
+            bumped.normal,
+            DVec3::Z + DVec3::splat(0.3) + displacement * 2.0
+        );
+    }
+
+    #[test]
+    fn images_tile_as_rayshades_tile_value_says() {
+        // 0 repeats everywhere; a positive count keeps to [0, count].
+        assert!(!outside_tiles([0.0, 0.0], 7.5, -3.0));
+        assert!(!outside_tiles([2.0, 1.0], 1.5, 0.5));
+        assert!(outside_tiles([2.0, 1.0], 2.5, 0.5));
+        assert!(outside_tiles([2.0, 1.0], 1.5, -0.5));
+        assert!(!outside_tiles([0.0, 1.0], -9.0, 0.5));
+        // Negative counts leave [0, -count] out, unless both are negative
+        // and the point is outside that square.
+        assert!(outside_tiles([-1.0, 0.0], 0.5, 7.0));
+        assert!(!outside_tiles([-1.0, 0.0], 1.5, 7.0));
+        assert!(!outside_tiles([-1.0, -1.0], 1.5, 0.5));
+        assert!(outside_tiles([-1.0, -1.0], 0.5, 0.5));
+    }
+
+    /// A 2 x 2 image: its first row red, green; its second blue, white.
+    fn image_pattern(components: Vec<raykit_parser::ast::Component>, textsurf: bool) -> Pattern {
+        let mut textured = surface();
+        textured.diffuse = DVec3::splat(0.5);
+        textured.body = DVec3::splat(0.25);
+        Pattern::Image {
+            image: Arc::new(
+                PlainImage::parse(b"2 2\n\xff\x00\x00\x00\xff\x00\x00\x00\xff\xff\xff\xff")
+                    .unwrap(),
+            ),
+            texture: Box::new(ImageTexture {
+                file: "card".into(),
+                components,
+                high: 1.0,
+                low: 0.5,
+                smooth: false,
+                textsurf: None,
+                tile: [0.0, 0.0],
+                mapping: Mapping {
+                    kind: MappingKind::Planar,
+                    axes: None,
+                },
+            }),
+            textsurf: textsurf.then_some(textured),
+        }
+    }
+
+    #[test]
+    fn an_image_colours_the_surface_as_rayshade_does() {
+        use raykit_parser::ast::Component as C;
+        // No component: ambient, diffuse and specular scaled by the raw
+        // colour, of textsurf when there is one; the body is left alone.
+        let plain = from_above(image_pattern(vec![], true), 0.25, 0.75);
+        assert_eq!(plain.surface.diffuse, DVec3::new(0.0, 0.0, 0.5));
+        assert_eq!(plain.surface.specular, DVec3::Z);
+        assert_eq!(plain.surface.body, DVec3::splat(0.25));
+        let own = from_above(image_pattern(vec![], false), 0.75, 0.25);
+        assert_eq!(own.surface.diffuse, DVec3::new(0.0, 0.8, 0.0));
+        // A component: the colour mapped into the range (here 0.5..1);
+        // textsurf counts only without one.
+        let diffuse = from_above(image_pattern(vec![C::Diffuse], true), 0.25, 0.25);
+        assert_eq!(diffuse.surface.diffuse, DVec3::new(0.8, 0.4, 0.4));
+        let reflect = from_above(image_pattern(vec![C::Specpow], false), 0.75, 0.25);
+        assert_eq!(reflect.surface.specpow, surface().specpow * 0.5);
+    }
+
+    #[test]
+    fn an_image_bump_tilts_by_the_red_channels_change_to_the_next_texel() {
+        use raykit_parser::ast::Component as C;
+        // At the red texel, red falls by 1 to the next across and to the
+        // next up; mapped into 0.5..1 each change is 0. At the green texel
+        // it rises by 1 across (wrapping to red) and up (white): 1 and 1.
+        let still = from_above(image_pattern(vec![C::Bump], false), 0.25, 0.25);
+        assert_eq!(still.normal, DVec3::Z);
+        let tilted = from_above(image_pattern(vec![C::Bump], false), 0.75, 0.25);
+        // n + fu (n x dv) - fv (n x du) with fu = fv = 1.
+        let expected = DVec3::new(-1.0, -1.0, 1.0).normalize();
+        assert!(
+            (tilted.normal - expected).length() < 1e-12,
+            "{}",
+            tilted.normal
+        );
     }
 }

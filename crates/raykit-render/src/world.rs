@@ -95,6 +95,8 @@ pub struct Hit {
     /// hits are normalised once, for the nearest).
     pub normal: DVec3,
     pub uv: DVec2,
+    /// Where u grows, in the world (only where a texture maps by uv).
+    pub u_direction: DVec3,
     pub material: u32,
 }
 
@@ -218,10 +220,17 @@ impl Leaf {
             None => ray,
         };
         let hit = self.shape.hit(traced, t_min, t_max, self.with_uv)?;
+        let u_direction = if self.with_uv {
+            let local = self.shape.u_direction(traced.at(hit.t));
+            placement.map_or(local, |p| p.object_from_world.matrix3.inverse() * local)
+        } else {
+            DVec3::X
+        };
         Some(Hit {
             t: hit.t,
             normal: placement.map_or(hit.normal, |p| p.normal_to_world * hit.normal),
             uv: hit.uv,
+            u_direction,
             material: self.material,
         })
     }
@@ -577,13 +586,16 @@ impl Lowering<'_> {
             }
             (_, outer_moving) => outer_moving.clone(),
         };
-        let mut textures = outer.textures.clone();
+        // rayshade applies an object's own textures in written order, then
+        // those of the objects around it, innermost first.
+        let mut textures = Vec::with_capacity(node.textures().len() + outer.textures.len());
         for texture in node.textures() {
             match prepare_texture(texture, self.scene, self.resources, world_from_node) {
                 Ok(prepared) => textures.push(prepared),
                 Err(diagnostic) => self.diagnostics.push(*diagnostic),
             }
         }
+        textures.extend(outer.textures.iter().cloned());
         Context {
             world_from_node,
             moving,
@@ -628,7 +640,6 @@ impl Lowering<'_> {
         let textures: Box<[TextureUse]> = context
             .textures
             .iter()
-            .rev()
             .map(|texture| texture.on_primitive(&matrix))
             .collect();
         let with_uv = textures.iter().any(TextureUse::maps_by_uv);

@@ -1,10 +1,13 @@
 //! Defaults, and the two sources that disagree about them.
 //!
 //! The User's Guide and the rayshade 4.0 program do not always agree.
-//! raykit follows the Guide ([`Convention::Guide`], the default) and keeps
-//! the program's values ([`Convention::Rayshade4`]) beside it, for a
-//! renderer that must match pictures made by the original program. Where
-//! the Guide gives no value the program's is used in both. The differences:
+//! raykit follows the program ([`Convention::Rayshade4`], the default):
+//! every scene was tuned by looking at what the program drew, so a preview
+//! that followed the Guide would show a picture nobody meant. The Guide's
+//! values ([`Convention::Guide`]) are kept beside them, for the linter and
+//! the hovers to say where the two differ and for users who want the
+//! documented behaviour. Where the Guide gives no value the program's is
+//! used in both. The differences:
 //!
 //! | what | Guide | rayshade 4.0 program |
 //! | --- | --- | --- |
@@ -33,10 +36,10 @@ use crate::surfaces::SurfaceAttributes;
 /// Which source to follow where the Guide and the program disagree.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, Default)]
 pub enum Convention {
-    /// The User's Guide: what raykit documents and checks against.
-    #[default]
+    /// The User's Guide, as documented.
     Guide,
-    /// The rayshade 4.0 program, to reproduce its pictures.
+    /// The rayshade 4.0 program, whose pictures every scene was tuned by.
+    #[default]
     Rayshade4,
 }
 

@@ -28,8 +28,9 @@
 //!
 //! # Where rayshade's documentation and program differ
 //!
-//! raykit follows the User's Guide and keeps the program's choices beside
-//! it; [`BuildOptions::convention`] picks which one fills the scene. The
+//! raykit follows the rayshade 4.0 program, whose pictures every scene was
+//! tuned by, and keeps the User's Guide's choices beside it;
+//! [`BuildOptions::convention`] picks which one fills the scene. The
 //! differences are listed in [`convention`]. Both vfov derivations are
 //! always in [`View`].
 //!

@@ -21,8 +21,12 @@ fn instances(scene: &Scene) -> Vec<(DAffine3, SurfaceId)> {
 }
 
 #[test]
-fn an_empty_file_has_every_default() {
-    let build = build_items(vec![]);
+fn an_empty_file_has_every_default_of_the_guide_when_asked() {
+    let options = BuildOptions {
+        convention: Convention::Guide,
+        ..BuildOptions::default()
+    };
+    let build = build(&file(vec![]), &options);
     assert!(build.diagnostics.is_empty());
     let scene = &build.scene;
     let camera = &scene.camera;
@@ -64,11 +68,10 @@ fn an_empty_file_has_every_default() {
 }
 
 #[test]
-fn the_program_convention_has_its_own_defaults() {
-    let options = BuildOptions {
-        convention: Convention::Rayshade4,
-        ..BuildOptions::default()
-    };
+fn the_program_convention_is_the_default_and_has_its_own_defaults() {
+    // Every scene was tuned by the pictures the program drew.
+    assert_eq!(Convention::default(), Convention::Rayshade4);
+    let options = BuildOptions::default();
     let build = build(
         &file(vec![item(ItemKind::Screen {
             x: Box::new(num(640.0)),
@@ -312,9 +315,11 @@ fn cursurf_without_applysurf_is_the_default_surface_and_modifiers_copy() {
     assert_eq!(surfaces[1].attributes.diffuse, DVec3::Y);
     assert!(surfaces[1].written_at(Attribute::Ambient).is_some());
     assert!(surfaces[1].written_at(Attribute::Specular).is_none());
-    // The Guide: what a surface leaves unset is zero, its index the air's.
+    // The program: what a surface leaves unset is zero but for its body
+    // (1 1 1), specpow (15) and extinction (1).
     assert_eq!(surfaces[1].attributes.specular, DVec3::ZERO);
-    assert_eq!(surfaces[1].attributes.body, DVec3::ZERO);
+    assert_eq!(surfaces[1].attributes.body, DVec3::ONE);
+    assert_eq!(surfaces[1].attributes.specpow, 15.0);
     assert_eq!(surfaces[1].attributes.index, 1.0);
 }
 

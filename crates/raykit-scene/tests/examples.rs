@@ -397,8 +397,11 @@ fn boxball() {
     assert!(scene.render.report.value.verbose);
     assert!(!scene.camera.look.is_set());
     let view = scene.view();
+    // The program's hfov·y/x, which raykit draws; the Guide's square
+    // pixels beside it.
+    assert_eq!(view.vfov, 12.0);
     let square = 2.0 * ((7.5f64).to_radians().tan() * 0.8).atan().to_degrees();
-    assert!((view.vfov - square).abs() < 1e-12);
+    assert!((view.vfov_square_pixels - square).abs() < 1e-12);
     assert!((view.vfov_square_pixels - 12.02468).abs() < 1e-5);
     assert_eq!(view.vfov_linear, 12.0);
     assert_eq!(view.aspect_ratio, 1.25);

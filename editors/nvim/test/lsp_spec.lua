@@ -61,7 +61,7 @@ local function at(line, column)
 end
 
 local hover = request("textDocument/hover", at(line_of("fov"), 1))
-check("hover on fov shows the derived vfov", hover.contents.value:find("34.52", 1, true), hover.contents)
+check("hover on fov shows the derived vfov", hover.contents.value:find("33.75", 1, true), hover.contents)
 
 local light = line_of("light 1")
 local completion = request("textDocument/completion", at(light, 8))

@@ -85,7 +85,7 @@ try {
   // from under it, and the hover then never opens: rest on `fov` again
   // until it does.
   const fov = page.locator(".view-line span", { hasText: /^fov$/ }).first();
-  const hover = page.locator(".monaco-hover-content", { hasText: "34.52" });
+  const hover = page.locator(".monaco-hover-content", { hasText: "33.75" });
   const hoverDeadline = Date.now() + 60000;
   for (;;) {
     try {
