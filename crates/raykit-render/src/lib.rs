@@ -230,12 +230,12 @@ pub struct Image {
 }
 
 impl Image {
-    /// 8 bits per channel, clamped.
+    /// 8 bits per channel, clamped and, as rayshade writes them, truncated.
     pub fn to_rgb8(&self) -> image::RgbImage {
         let bytes = self
             .pixels
             .iter()
-            .flat_map(|p| p.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8))
+            .flat_map(|p| p.map(|c| (c.clamp(0.0, 1.0) * 255.0) as u8))
             .collect();
         image::RgbImage::from_raw(self.width, self.height, bytes).expect("width * height pixels")
     }
@@ -478,7 +478,12 @@ impl Sampler<'_> {
         } else {
             [0.0, 0.0]
         };
-        let mut ray = self.camera.ray(f64::from(x) + dx, f64::from(y) + dy, lens);
+        // rayshade's pixel (x, y) is the square about the screen point
+        // (x, y), rows counted from the top; here y counts from the bottom,
+        // so the square below the point is (x - 1/2, y + 1/2) up.
+        let mut ray = self
+            .camera
+            .ray(f64::from(x) + dx - 0.5, f64::from(y) + dy + 0.5, lens);
         // The moment of the shutter, stratified like the position so a
         // pixel's samples spread over it.
         ray.moment = ((f64::from(index) + rng.uniform()) / f64::from(n * n)
