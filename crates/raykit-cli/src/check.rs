@@ -1,17 +1,14 @@
 //! `raykit check`: find the scenes, analyse and lint each (in parallel),
 //! print every finding in the chosen format, sum up.
 
-use std::collections::HashMap;
 use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::{Arc, Mutex};
 
 use clap::Args;
-use raykit_analysis::{analyze, Analysis, AnalysisOptions, DiskLoader};
-use raykit_config::{ConfigError, LoadedConfig};
+use raykit_analysis::{analyze, Analysis, DiskLoader};
 use raykit_diagnostics::{Diagnostic, Renderer};
-use raykit_lint::LintSettings;
+use raykit_settings::Workspace;
 use rayon::prelude::*;
 
 use crate::report::{self, FileFindings, Finding, Summary};
@@ -48,19 +45,6 @@ pub struct CheckArgs {
 const EXIT_FINDINGS: u8 = 1;
 const EXIT_TROUBLE: u8 = 2;
 
-pub fn options(preprocess: &PreprocessArgs, frame: u32) -> AnalysisOptions {
-    let mut options = AnalysisOptions::default();
-    options.preprocess.defines = preprocess
-        .defines
-        .iter()
-        .map(|d| raykit_config::parse_define(d))
-        .collect();
-    options.preprocess.include_dirs = preprocess.include_dirs.clone();
-    options.build.frame = frame;
-    options.keep_syntax = false;
-    options
-}
-
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Format {
     Human,
@@ -88,90 +72,6 @@ struct Outcome {
     fixed: Vec<String>,
 }
 
-/// The settings of each `raykit.toml`, read once however many scenes
-/// share it.
-#[derive(Default)]
-struct Configs {
-    /// By the `raykit.toml` that applies (`None`: no file, the defaults).
-    loaded: Mutex<HashMap<Option<PathBuf>, SharedSettings>>,
-}
-
-/// A configuration's settings, or what is wrong with it.
-type SharedSettings = Arc<Result<Settings, Vec<String>>>;
-
-struct Settings {
-    lint: LintSettings,
-    options: AnalysisOptions,
-}
-
-impl Configs {
-    fn for_scene(
-        &self,
-        scene: Option<&Path>,
-        base: &AnalysisOptions,
-    ) -> Arc<Result<Settings, Vec<String>>> {
-        let found = scene.and_then(|scene| {
-            let start = scene.parent().filter(|dir| !dir.as_os_str().is_empty());
-            raykit_config::find(start.unwrap_or(Path::new(".")))
-        });
-        let mut loaded = self
-            .loaded
-            .lock()
-            .unwrap_or_else(|poison| poison.into_inner());
-        loaded
-            .entry(found.clone())
-            .or_insert_with(|| Arc::new(settings(found.as_deref(), base)))
-            .clone()
-    }
-}
-
-fn settings(config: Option<&Path>, base: &AnalysisOptions) -> Result<Settings, Vec<String>> {
-    let loaded = match config {
-        None => LoadedConfig::default(),
-        Some(path) => raykit_config::load(path).map_err(|err| vec![config_error(err)])?,
-    };
-    let where_ = loaded
-        .path
-        .as_ref()
-        .map_or_else(String::new, |path| format!("{}: ", path.display()));
-    let mut lint = LintSettings::from_config(&loaded).map_err(|problems| {
-        problems
-            .into_iter()
-            .map(|problem| format!("{where_}{}", problem.message))
-            .collect::<Vec<_>>()
-    })?;
-    let options = with_config(base, &loaded);
-    lint.include_dirs = options.preprocess.include_dirs.clone();
-    Ok(Settings { lint, options })
-}
-
-/// The command line's options with a `raykit.toml`'s preprocessor
-/// settings and limits. The command line's -I and -D come after the
-/// file's, as cpp reads them.
-pub fn with_config(base: &AnalysisOptions, loaded: &LoadedConfig) -> AnalysisOptions {
-    let mut options = base.clone();
-    options.preprocess = loaded.preprocess_options();
-    options.build.max_nesting = loaded.nesting_depth();
-    options
-        .preprocess
-        .include_dirs
-        .extend(base.preprocess.include_dirs.iter().cloned());
-    options
-        .preprocess
-        .defines
-        .extend(base.preprocess.defines.iter().cloned());
-    options
-}
-
-pub fn config_error(err: ConfigError) -> String {
-    match err {
-        ConfigError::Unreadable { path, error } => {
-            format!("cannot read {}: {error}", path.display())
-        }
-        ConfigError::Invalid { db, diagnostic } => Renderer::new(&db, false).render(&diagnostic),
-    }
-}
-
 pub fn run(args: &CheckArgs) -> ExitCode {
     let format = match args.format.as_str() {
         "json" => Format::Json,
@@ -188,13 +88,12 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     if args.fix {
         crate::files::hold_interrupts_during_writes();
     }
-    let base = options(&args.preprocess, args.frame);
+    let workspace = Workspace::new(args.preprocess.overrides(args.frame));
     let (inputs, mut trouble) = collect_inputs(&args.paths, args.fix);
     // With one scene the process ends right after it: freeing a large
     // scene piece by piece would only delay the exit.
     let leak = inputs.len() == 1;
-    let configs = Configs::default();
-    let check = |input| check_one(input, &base, &configs, args.fix, format, color, leak);
+    let check = |input| check_one(input, &workspace, args.fix, format, color, leak);
     // One scene is checked on this thread: there is nothing to share out,
     // and the pool's threads would only take memory and time to start.
     let outcomes: Vec<Outcome> = if leak {
@@ -208,7 +107,12 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     let mut summary = Summary::default();
     let mut files = Vec::new();
     for outcome in outcomes {
-        trouble.extend(outcome.trouble);
+        // A broken raykit.toml stops every scene under it: say so once.
+        for problem in outcome.trouble {
+            if !trouble.contains(&problem) {
+                trouble.push(problem);
+            }
+        }
         for line in &outcome.fixed {
             if format == Format::Human {
                 let _ = writeln!(out, "{line}");
@@ -297,8 +201,7 @@ fn collect_inputs(paths: &[PathBuf], fix: bool) -> (Vec<Input>, Vec<String>) {
 
 fn check_one(
     input: Input,
-    base: &AnalysisOptions,
-    configs: &Configs,
+    workspace: &Workspace,
     fix: bool,
     format: Format,
     color: bool,
@@ -312,22 +215,33 @@ fn check_one(
         }
         Input::File(path) => (path.display().to_string(), Some(path), false),
     };
-    let settings = configs.for_scene(path.as_deref(), base);
-    let settings = match &*settings {
-        Ok(settings) => settings,
-        Err(problems) => {
-            outcome.trouble.extend(problems.iter().cloned());
+    let loaded = match &path {
+        Some(path) => workspace.for_scene(path),
+        None => Ok(workspace.defaults()),
+    };
+    let settings = match &loaded {
+        Ok(settings) if settings.lint_problems.is_empty() => settings,
+        Ok(settings) => {
+            outcome
+                .trouble
+                .extend(settings.lint_problems.iter().cloned());
+            return outcome;
+        }
+        Err(problem) => {
+            outcome.trouble.push(problem.clone());
             return outcome;
         }
     };
-    let limit = settings.options.preprocess.limits.max_file_size;
+    let mut options = settings.analysis.clone();
+    options.keep_syntax = false;
+    let limit = options.preprocess.limits.max_file_size;
     let bytes = match (stdin, &path) {
         (true, _) => crate::files::read_stdin(limit),
         (false, Some(file)) => crate::files::read_scene(file, limit),
         (false, None) => return outcome,
     };
     let mut analysis = match bytes {
-        Ok(bytes) => analyze(&name, path.clone(), bytes, &settings.options, &DiskLoader),
+        Ok(bytes) => analyze(&name, path.clone(), bytes, &options, &DiskLoader),
         Err(problem) => {
             outcome.trouble.push(problem);
             return outcome;
@@ -350,13 +264,7 @@ fn check_one(
                 .into_iter()
                 .map(|change| format!("fixed {name}: {change}"))
                 .collect();
-            analysis = analyze(
-                &name,
-                Some(path.clone()),
-                fixed,
-                &settings.options,
-                &DiskLoader,
-            );
+            analysis = analyze(&name, Some(path.clone()), fixed, &options, &DiskLoader);
             findings = raykit_lint::lint(&analysis, &settings.lint);
         }
     }

@@ -8,8 +8,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use raykit_analysis::DiskLoader;
-use raykit_config::LoadedConfig;
-use raykit_fmt::{format_file, FormatOptions};
+use raykit_fmt::format_file;
 use raykit_span::SourceFile;
 
 #[derive(Args)]
@@ -99,8 +98,9 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
     } else {
         path.to_path_buf()
     };
-    let config = config_for(&located_at)?;
-    let limit = config.preprocess_limits().max_file_size;
+    let loaded = raykit_settings::Workspace::default().for_scene(&located_at);
+    let settings = loaded?;
+    let limit = settings.analysis.preprocess.limits.max_file_size;
     let (name, bytes) = if from_stdin {
         ("<stdin>".to_owned(), crate::files::read_stdin(limit)?)
     } else {
@@ -108,14 +108,12 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
         (path.display().to_string(), bytes)
     };
     let source = SourceFile::from_bytes(name.as_str(), Some(located_at.clone()), bytes);
-    let preprocess = config.preprocess_options();
-    let options = FormatOptions::from_config(&config.config.format);
     let formatted = format_file(
         &source.text,
         Some(&located_at),
-        &preprocess,
+        &settings.analysis.preprocess,
         &DiskLoader,
-        &options,
+        &settings.format,
     );
     let original = source.original_bytes();
     let formatted_bytes = with_invalid_bytes(&formatted, &source);
@@ -141,10 +139,6 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
     } else {
         Outcome::Unchanged
     })
-}
-
-fn config_for(scene: &Path) -> Result<LoadedConfig, String> {
-    raykit_config::load_for(scene).map_err(crate::check::config_error)
 }
 
 /// The formatted text with the file's invalid UTF-8 bytes put back. Each

@@ -46,6 +46,18 @@ pub struct PreprocessArgs {
     pub include_dirs: Vec<PathBuf>,
 }
 
+impl PreprocessArgs {
+    /// What the command line lays over `raykit.toml`.
+    pub fn overrides(&self, frame: u32) -> raykit_settings::Overrides {
+        raykit_settings::Overrides {
+            include_dirs: self.include_dirs.clone(),
+            defines: self.defines.clone(),
+            frame: Some(frame),
+            convention: None,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     memory::set_up();
     let cli = match Cli::try_parse() {

@@ -4,7 +4,7 @@
 //! The render time limit cancels the render through its cancel token.
 
 use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -113,20 +113,22 @@ const EXIT_TROUBLE: u8 = 2;
 pub fn run(args: &RenderArgs) -> ExitCode {
     let started = Instant::now();
     crate::files::hold_interrupts_during_writes();
-    let config = match raykit_config::load_for(&args.scene) {
-        Ok(config) => config,
-        Err(err) => {
-            eprintln!("error: {}", crate::check::config_error(err).trim_end());
+    let overrides = raykit_settings::Overrides {
+        convention: Some(args.convention()),
+        ..args.preprocess.overrides(args.frame)
+    };
+    let loaded = raykit_settings::Workspace::new(overrides).for_scene(&args.scene);
+    let settings = match &loaded {
+        Ok(settings) => settings,
+        Err(problem) => {
+            eprintln!("error: {}", problem.trim_end());
             return ExitCode::from(EXIT_TROUBLE);
         }
     };
-    let time_limit = args.timeout.unwrap_or_else(|| config.render_time());
-    let max_pixels = args.max_pixels.unwrap_or_else(|| config.max_pixels());
-    let mut options = crate::check::with_config(
-        &crate::check::options(&args.preprocess, args.frame),
-        &config,
-    );
-    options.build.convention = args.convention();
+    let time_limit = args.timeout.unwrap_or_else(|| settings.render_time());
+    let max_pixels = args.max_pixels.unwrap_or_else(|| settings.max_pixels());
+    let mut options = settings.analysis.clone();
+    options.keep_syntax = false;
     let limit = options.preprocess.limits.max_file_size;
     let analysis = match crate::files::read_scene(&args.scene, limit) {
         Ok(bytes) => analyze(
@@ -177,13 +179,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             ]
         })
     });
-    let mut search_dirs: Vec<PathBuf> = args
-        .scene
-        .parent()
-        .map(Path::to_path_buf)
-        .into_iter()
-        .collect();
-    search_dirs.extend(options.preprocess.include_dirs.iter().cloned());
+    let search = settings.data_search(Some(&args.scene));
     let stereo = match (args.eye.as_deref(), args.stereo.as_deref()) {
         (Some("left"), _) => Some(Stereo::Eye(Eye::Left)),
         (Some(_), _) => Some(Stereo::Eye(Eye::Right)),
@@ -197,7 +193,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         stereo,
         eye_separation: args.eyesep,
         max_pixels,
-        resources: Resources::new(search_dirs),
+        resources: Resources::new(search),
         ..RenderOptions::default()
     };
     let show_progress = std::io::stderr().is_terminal();

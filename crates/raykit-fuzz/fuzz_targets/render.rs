@@ -5,7 +5,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use raykit_analysis::{analyze, AnalysisOptions};
-use raykit_render::{render, Eye, RenderError, RenderOptions, Resources, Stereo};
+use raykit_render::{render, Eye, RenderError, RenderOptions, Stereo};
 
 /// Pixels across and up: enough to reach every code path of a pixel.
 const SIZE: u32 = 4;
@@ -39,7 +39,6 @@ fuzz_target!(|bytes: &[u8]| {
         },
         eye_separation: Some(0.5),
         max_pixels: u64::from(SIZE * SIZE),
-        resources: Resources::new(Vec::new()),
         ..RenderOptions::default()
     };
     match render(&analysis.scene.scene, &render_options, &|_, _| {}) {

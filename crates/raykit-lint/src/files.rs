@@ -2,10 +2,8 @@
 //! colormaps), and `outfile`. `#include` files are the preprocessor's:
 //! it reports `include-not-found` itself.
 
-use std::path::{Path, PathBuf};
-
 use raykit_diagnostics::Diagnostic;
-use raykit_scene::{NodeKind, Primitive, TextureKind};
+use raykit_scene::{DataSearch, NodeKind, Primitive, TextureKind};
 use raykit_span::Span;
 
 use crate::Context;
@@ -49,16 +47,10 @@ pub(crate) fn check(cx: &mut Context<'_>) {
             }
         }
     }
+    let root = cx.analysis.db.get(cx.analysis.root).path.as_deref();
+    let search = DataSearch::new(root, &cx.settings.include_dirs);
     for (what, file, span) in wanted {
-        let folder = cx
-            .analysis
-            .db
-            .get(span.file)
-            .path
-            .as_deref()
-            .and_then(Path::parent)
-            .map(Path::to_path_buf);
-        let tried = candidates(file, folder, &cx.settings.include_dirs);
+        let tried = search.candidates(file);
         if tried.iter().any(|path| path.is_file()) {
             continue;
         }
@@ -72,18 +64,4 @@ pub(crate) fn check(cx: &mut Context<'_>) {
         }
         cx.report(diagnostic);
     }
-}
-
-/// Where `file` may be: as written when absolute; else next to the scene
-/// file, then in each include directory.
-fn candidates(file: &str, folder: Option<PathBuf>, include_dirs: &[PathBuf]) -> Vec<PathBuf> {
-    let path = Path::new(file);
-    if path.is_absolute() {
-        return vec![path.to_path_buf()];
-    }
-    folder
-        .into_iter()
-        .chain(include_dirs.iter().cloned())
-        .map(|dir| dir.join(path))
-        .collect()
 }

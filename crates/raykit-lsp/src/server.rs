@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use raykit_analysis::{analyze_unless, Analysis, AnalysisOptions};
+use raykit_analysis::{analyze_unless, Analysis};
 use raykit_ide::{
     CompletionKind as IdeCompletionKind, InlayKind, SemanticKind, Symbol,
     SymbolKind as IdeSymbolKind,
@@ -23,9 +23,9 @@ struct Analysed {
     findings: Vec<raykit_diagnostics::Diagnostic>,
     /// Where the analysis was allowed to read; the preview keeps to it.
     policy: ReadPolicy,
-    /// The include directories searched (raykit.toml's, then the
-    /// editor's), which the preview searches for data files too.
-    include_dirs: Vec<PathBuf>,
+    /// Where the scene's data files are, as `raykit check` and `raykit
+    /// render` find them.
+    data: raykit_scene::DataSearch,
 }
 
 impl std::ops::Deref for Analysed {
@@ -132,6 +132,15 @@ struct EditorPreprocess {
 }
 
 impl EditorPreprocess {
+    /// What the editor lays over `raykit.toml`, as `-I` and `-D` would.
+    fn overrides(&self) -> raykit_settings::Overrides {
+        raykit_settings::Overrides {
+            include_dirs: self.include_dirs.clone(),
+            defines: self.defines.clone(),
+            ..raykit_settings::Overrides::default()
+        }
+    }
+
     fn update(&mut self, settings: &serde_json::Value) {
         let strings = |key: &str| {
             settings[key].as_array().map(|values| {
@@ -167,6 +176,9 @@ struct State {
     /// none), where reads are confined to.
     workspace: Vec<PathBuf>,
     documents: HashMap<Uri, Document>,
+    /// Whether the client lets the server register for changes to
+    /// `raykit.toml` files.
+    can_watch_files: bool,
     /// The semantic tokens last sent for each document, by result id, so
     /// that a delta can be computed against them.
     sent_tokens: HashMap<Uri, (String, Vec<SemanticToken>)>,
@@ -188,6 +200,9 @@ pub struct Shared {
     /// cancelled render could then end only after a newer one, so renders
     /// take turns instead.
     rendering: Mutex<()>,
+    /// Each `raykit.toml`'s settings with the editor's over them, read
+    /// once and forgotten when the client says the file changed.
+    settings: raykit_settings::Workspace,
 }
 
 impl std::ops::Deref for Backend {
@@ -262,6 +277,7 @@ impl Backend {
             client,
             shut_down,
             rendering: Mutex::new(()),
+            settings: raykit_settings::Workspace::default(),
             state: Mutex::new(State {
                 encoding: Encoding::Utf16,
                 inlay: InlayChoice {
@@ -271,6 +287,7 @@ impl Backend {
                 preprocess: EditorPreprocess::default(),
                 workspace: Vec::new(),
                 documents: HashMap::new(),
+                can_watch_files: false,
                 sent_tokens: HashMap::new(),
                 next_result_id: 0,
             }),
@@ -349,7 +366,20 @@ impl Shared {
     /// The edits that format a document (or the items in `range`), from its
     /// current text: formatting must never apply to text the user has
     /// changed since the last analysis.
-    fn format_document(&self, uri: &Uri, range: Option<Range>) -> Result<Option<Vec<TextEdit>>> {
+    /// The settings for the document at `path`: its `raykit.toml`'s with
+    /// the editor's over them; the defaults for an unsaved buffer or a
+    /// broken file (the CLI reports that; the editor keeps working).
+    fn settings_for(&self, path: Option<&Path>) -> Arc<raykit_settings::Settings> {
+        path.and_then(|path| self.settings.for_scene(path).ok())
+            .unwrap_or_else(|| self.settings.defaults())
+    }
+
+    fn format_document(
+        &self,
+        uri: &Uri,
+        range: Option<Range>,
+        editor: &FormattingOptions,
+    ) -> Result<Option<Vec<TextEdit>>> {
         let path = uri.to_file_path().map(|p| p.into_owned());
         let (text, encoding, policy) = {
             let state = self.state();
@@ -361,13 +391,19 @@ impl Shared {
                 .read_policy(&state.workspace, path.as_deref());
             (document.text.clone(), state.encoding, policy)
         };
+        let loaded = self.settings_for(path.as_deref());
         guarded("formatting", || {
-            let config = project_config(path.as_deref());
-            let options = raykit_fmt::FormatOptions::from_config(&config.config.format);
+            let settings = &loaded;
+            let indent = match (editor.insert_spaces, u8::try_from(editor.tab_size)) {
+                (true, Ok(width)) => raykit_fmt::Indent::Spaces(width),
+                (true, Err(_)) => raykit_fmt::Indent::Spaces(u8::MAX),
+                (false, _) => raykit_fmt::Indent::Tab,
+            };
+            let options = settings.format_with(Some(raykit_fmt::FormatOptions { indent }));
             let errors = raykit_fmt::syntax_error_offsets(
                 &text,
                 path.as_deref(),
-                &analysis_options(&config).preprocess,
+                &settings.analysis.preprocess,
                 &ConfinedLoader(&policy),
             );
             let file = raykit_span::SourceFile::from_text("formatted", None, text.as_str());
@@ -435,7 +471,7 @@ impl Shared {
                 .as_ref()
                 .map(|path| path.display().to_string())
                 .unwrap_or_else(|| uri.as_str().to_owned());
-            let (editor, policy, stale) = {
+            let (policy, stale) = {
                 let mut state = self.state();
                 let stale = Arc::new(AtomicBool::new(false));
                 if let Some(document) = state.documents.get_mut(&uri) {
@@ -444,36 +480,29 @@ impl Shared {
                 let policy = state
                     .preprocess
                     .read_policy(&state.workspace, path.as_deref());
-                (state.preprocess.clone(), policy, stale)
+                (policy, stale)
             };
+            let loaded = self.settings_for(path.as_deref());
             let finished = tokio::task::spawn_blocking(move || {
-                let config = project_config(path.as_deref());
-                let mut options = analysis_options(&config);
-                options.preprocess.include_dirs.extend(editor.include_dirs);
-                options.preprocess.defines.extend(
-                    editor
-                        .defines
-                        .iter()
-                        .map(|d| raykit_config::parse_define(d)),
-                );
+                let settings = &loaded;
+                let data = settings.data_search(path.as_deref());
                 let cancelled = || stale.load(Ordering::Relaxed);
                 let analysis = analyze_unless(
                     &name,
                     path,
                     text.into_bytes(),
-                    &options,
+                    &settings.analysis,
                     &ConfinedLoader(&policy),
                     &cancelled,
                 )?;
                 // A broken [lint] table is the CLI's to report; the editor
                 // goes on with the default rules.
-                let settings = raykit_lint::LintSettings::from_config(&config).unwrap_or_default();
-                let findings = raykit_lint::lint(&analysis, &settings);
+                let findings = raykit_lint::lint(&analysis, &settings.lint);
                 Some(Analysed {
                     analysis,
                     findings,
                     policy,
-                    include_dirs: options.preprocess.include_dirs,
+                    data,
                 })
             })
             .await;
@@ -546,28 +575,6 @@ impl Shared {
     }
 }
 
-/// The settings of the `raykit.toml` above a document; the defaults for an
-/// unsaved buffer or a file with none (or a broken one: the CLI reports
-/// that, the editor keeps working).
-fn project_config(path: Option<&Path>) -> raykit_config::LoadedConfig {
-    path.and_then(|path| raykit_config::load_for(path).ok())
-        .unwrap_or_default()
-}
-
-/// The options `raykit.toml` gives, as on the command line: include
-/// directories, defines and `[limits]`.
-fn analysis_options(config: &raykit_config::LoadedConfig) -> AnalysisOptions {
-    let defaults = AnalysisOptions::default();
-    AnalysisOptions {
-        preprocess: config.preprocess_options(),
-        build: raykit_scene::BuildOptions {
-            max_nesting: config.nesting_depth(),
-            ..defaults.build
-        },
-        ..defaults
-    }
-}
-
 /// Renders a preview of an analysed scene; see [`PREVIEW_COMMAND`].
 fn preview(
     analysed: &Analysed,
@@ -591,17 +598,7 @@ fn preview(
     let height = dimension("height").unwrap_or_else(|| {
         (u64::from(width) * u64::from(screen_y) / u64::from(screen_x)).max(1) as u32
     });
-    let folder = analysed
-        .db
-        .get(analysed.root)
-        .path
-        .as_ref()
-        .and_then(|p| p.parent().map(Path::to_path_buf));
-    let search_dirs: Vec<PathBuf> = folder
-        .into_iter()
-        .chain(analysed.include_dirs.iter().cloned())
-        .collect();
-    let resources = raykit_render::Resources::new(search_dirs);
+    let resources = raykit_render::Resources::new(analysed.data.clone());
     let refused = confine::refused_data_files(scene, &resources, &analysed.policy);
     if !refused.is_empty() {
         return Ok(serde_json::json!({ "png": null, "errors": refused }));
@@ -844,6 +841,14 @@ impl LanguageServer for Backend {
                 state.inlay.update(options);
                 state.preprocess.update(options);
             }
+            self.settings.set_overrides(state.preprocess.overrides());
+            state.can_watch_files = params
+                .capabilities
+                .workspace
+                .as_ref()
+                .and_then(|workspace| workspace.did_change_watched_files.as_ref())
+                .and_then(|watched| watched.dynamic_registration)
+                .unwrap_or(false);
         }
         let position_encoding = match encoding {
             Encoding::Utf8 => PositionEncodingKind::UTF8,
@@ -979,6 +984,7 @@ impl LanguageServer for Backend {
             let mut state = self.state();
             state.inlay.update(&params.settings["raykit"]);
             state.preprocess.update(&params.settings["raykit"]);
+            self.settings.set_overrides(state.preprocess.overrides());
         }
         self.reanalyze_all();
     }
@@ -993,8 +999,37 @@ impl LanguageServer for Backend {
         self.reanalyze_all();
     }
 
-    /// A `raykit.toml` (or an included file) changed on disk.
-    async fn did_change_watched_files(&self, _params: DidChangeWatchedFilesParams) {
+    /// After initialization: ask to hear of changes to any `raykit.toml`,
+    /// where the client lets the server ask.
+    async fn initialized(&self, _params: InitializedParams) {
+        if !self.state().can_watch_files {
+            return;
+        }
+        let watchers = DidChangeWatchedFilesRegistrationOptions {
+            watchers: vec![FileSystemWatcher {
+                glob_pattern: GlobPattern::String(format!("**/{}", raykit_config::FILE_NAME)),
+                kind: None,
+            }],
+        };
+        let registration = Registration {
+            id: "raykit-config-watcher".to_owned(),
+            method: "workspace/didChangeWatchedFiles".to_owned(),
+            register_options: serde_json::to_value(watchers).ok(),
+        };
+        if let Err(error) = self.client.register_capability(vec![registration]).await {
+            let message = format!("cannot watch raykit.toml files: {error}");
+            self.client.log_message(MessageType::WARNING, message).await;
+        }
+    }
+
+    /// A `raykit.toml` (or an included file) changed on disk: its settings
+    /// are read again, and every open document analysed again.
+    async fn did_change_watched_files(&self, params: DidChangeWatchedFilesParams) {
+        for change in &params.changes {
+            if let Some(path) = change.uri.to_file_path() {
+                self.settings.forget(&path);
+            }
+        }
         self.reanalyze_all();
     }
 
@@ -1429,14 +1464,18 @@ impl LanguageServer for Backend {
     }
 
     async fn formatting(&self, params: DocumentFormattingParams) -> Result<Option<Vec<TextEdit>>> {
-        self.format_document(&params.text_document.uri, None)
+        self.format_document(&params.text_document.uri, None, &params.options)
     }
 
     async fn range_formatting(
         &self,
         params: DocumentRangeFormattingParams,
     ) -> Result<Option<Vec<TextEdit>>> {
-        self.format_document(&params.text_document.uri, Some(params.range))
+        self.format_document(
+            &params.text_document.uri,
+            Some(params.range),
+            &params.options,
+        )
     }
 
     async fn execute_command(

@@ -35,8 +35,7 @@ use std::sync::{Arc, Mutex};
 
 use glam::DVec3;
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::ast::FilterKind;
-use raykit_scene::Scene;
+use raykit_scene::{DataSearch, FilterKind, Scene};
 use raykit_span::Span;
 use rayon::prelude::*;
 
@@ -112,9 +111,8 @@ impl Default for RenderOptions {
 /// and the ones already read.
 #[derive(Debug, Default)]
 pub struct Resources {
-    /// Searched in order for a relative file name (the scene's folder
-    /// first, then the include directories).
-    pub search_dirs: Vec<PathBuf>,
+    /// Where the files are looked for.
+    pub search: DataSearch,
     images: Mutex<HashMap<Box<str>, Arc<PlainImage>>>,
     colormaps: Mutex<HashMap<Box<str>, Arc<Colormap>>>,
     heightfields: Mutex<HashMap<Box<str>, Arc<Heightfield>>>,
@@ -122,30 +120,22 @@ pub struct Resources {
 
 impl Clone for Resources {
     fn clone(&self) -> Self {
-        Resources::new(self.search_dirs.clone())
+        Resources::new(self.search.clone())
     }
 }
 
 impl Resources {
-    pub fn new(search_dirs: Vec<PathBuf>) -> Self {
+    pub fn new(search: impl Into<DataSearch>) -> Self {
         Resources {
-            search_dirs,
+            search: search.into(),
             ..Default::default()
         }
     }
 
-    /// The file a scene's `name` refers to: the name itself when absolute,
-    /// else the first of it in each search directory and then as written.
+    /// The file a scene's `name` refers to, by the scene model's one rule
+    /// ([`DataSearch`]).
     pub fn locate(&self, name: &str) -> Option<PathBuf> {
-        let path = std::path::Path::new(name);
-        if path.is_absolute() {
-            return Some(path.to_path_buf()).filter(|path| path.is_file());
-        }
-        self.search_dirs
-            .iter()
-            .map(|dir| dir.join(path))
-            .chain([path.to_path_buf()])
-            .find(|candidate| candidate.is_file())
+        self.search.locate(name)
     }
 
     fn read(&self, name: &str, what: &str, span: Span) -> Result<Vec<u8>, Box<Diagnostic>> {

@@ -873,32 +873,6 @@ fn moving_objects_are_placed_at_each_moment_of_an_open_shutter() {
 }
 
 #[test]
-fn a_data_file_is_looked_for_in_the_search_folders_in_order() {
-    let root = std::env::temp_dir().join(format!("raykit-locate-{}", std::process::id()));
-    let (first, second) = (root.join("first"), root.join("second"));
-    for dir in [&first, &second] {
-        std::fs::create_dir_all(dir).unwrap();
-    }
-    std::fs::write(second.join("map.cmap"), "0 0 0\n").unwrap();
-    std::fs::write(first.join("both.cmap"), "0 0 0\n").unwrap();
-    std::fs::write(second.join("both.cmap"), "0 0 0\n").unwrap();
-    let resources = Resources::new(vec![first.clone(), second.clone()]);
-    assert_eq!(resources.locate("map.cmap"), Some(second.join("map.cmap")));
-    assert_eq!(resources.locate("both.cmap"), Some(first.join("both.cmap")));
-    let absolute = second.join("map.cmap");
-    assert_eq!(
-        Resources::default().locate(absolute.to_str().unwrap()),
-        Some(absolute.clone())
-    );
-    assert_eq!(resources.locate("missing.cmap"), None);
-    assert_eq!(
-        resources.locate(root.join("nowhere").to_str().unwrap()),
-        None
-    );
-    std::fs::remove_dir_all(&root).unwrap();
-}
-
-#[test]
 fn sphere_uv_turns_from_x_towards_y_and_rises_from_the_lower_pole() {
     use crate::shapes::sphere_uv;
     let close = |a: glam::DVec2, u: f64, v: f64| (a.x - u).abs() < 1e-12 && (a.y - v).abs() < 1e-12;

@@ -8,9 +8,8 @@ use std::sync::Arc;
 
 use glam::{DAffine3, DMat3, DVec2, DVec3};
 use raykit_diagnostics::Diagnostic;
-use raykit_parser::ast::MappingKind;
 use raykit_scene::textures::{ImageTexture, Mapping};
-use raykit_scene::{Scene, SurfaceAttributes, Texture, TextureKind};
+use raykit_scene::{MappingKind, Scene, SurfaceAttributes, Texture, TextureKind};
 
 use crate::files::{Colormap, PlainImage};
 use crate::noise;
@@ -820,7 +819,7 @@ fn apply_image(
     at: SurfaceCoordinates,
     point: &mut ShadingPoint,
 ) {
-    use raykit_parser::ast::Component as C;
+    use raykit_scene::Component as C;
     let (u, v) = (at.uv.x, at.uv.y);
     if outside_tiles(texture.tile, u, v) {
         return;
@@ -1181,7 +1180,7 @@ mod tests {
     }
 
     /// A 2 x 2 image: its first row red, green; its second blue, white.
-    fn image_pattern(components: Vec<raykit_parser::ast::Component>, textsurf: bool) -> Pattern {
+    fn image_pattern(components: Vec<raykit_scene::Component>, textsurf: bool) -> Pattern {
         let mut textured = surface();
         textured.diffuse = DVec3::splat(0.5);
         textured.body = DVec3::splat(0.25);
@@ -1209,7 +1208,7 @@ mod tests {
 
     #[test]
     fn an_image_colours_the_surface_as_rayshade_does() {
-        use raykit_parser::ast::Component as C;
+        use raykit_scene::Component as C;
         // No component: ambient, diffuse and specular scaled by the raw
         // colour, of textsurf when there is one; the body is left alone.
         let plain = from_above(image_pattern(vec![], true), 0.25, 0.75);
@@ -1228,7 +1227,7 @@ mod tests {
 
     #[test]
     fn an_image_bump_tilts_by_the_red_channels_change_to_the_next_texel() {
-        use raykit_parser::ast::Component as C;
+        use raykit_scene::Component as C;
         // At the red texel, red falls by 1 to the next across and to the
         // next up; mapped into 0.5..1 each change is 0. At the green texel
         // it rises by 1 across (wrapping to red) and up (white): 1 and 1.

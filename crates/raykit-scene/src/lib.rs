@@ -61,6 +61,7 @@ pub mod atmosphere;
 mod build;
 pub mod camera;
 pub mod convention;
+pub mod data_files;
 pub mod eval;
 pub mod lights;
 pub mod names;
@@ -82,8 +83,12 @@ use raykit_parser::{ast, Piece};
 pub use atmosphere::{Atmosphere, Effect, EffectKind};
 pub use camera::{Camera, View};
 pub use convention::{Convention, Defaults, VfovRule};
+pub use data_files::DataSearch;
 pub use eval::{AnimExprId, AnimValue, ExprArena, TimeEnv, VarId, Variable};
 pub use raykit_parser::ast::SmolStr;
+/// The kinds a scene's filter, uv mappings and image components take, as
+/// written: a renderer reads them here, not from the parser.
+pub use raykit_parser::ast::{Component, FilterKind, MappingKind};
 
 /// What [`Scene::evaluate`] found.
 #[derive(Clone, Copy, PartialEq, Debug)]

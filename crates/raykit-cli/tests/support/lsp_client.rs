@@ -130,8 +130,17 @@ impl Server {
     /// The response to request `id` (sent by hand with [`Server::send`]),
     /// whether it came already or is still to come.
     pub fn response(&mut self, id: &Value) -> Value {
-        let is_it = |message: &Value| message["id"] == *id && message.get("method").is_none();
-        if let Some(i) = self.pending.iter().position(is_it) {
+        self.take(|message| message["id"] == *id && message.get("method").is_none())
+    }
+
+    /// The next request the server sends the client with `method`.
+    pub fn request_from_server(&mut self, method: &str) -> Value {
+        self.take(|message| message["method"] == method && message.get("id").is_some())
+    }
+
+    /// The first message, pending or still to come, that `is_it`.
+    fn take(&mut self, is_it: impl Fn(&Value) -> bool) -> Value {
+        if let Some(i) = self.pending.iter().position(&is_it) {
             return self.pending.remove(i);
         }
         let deadline = Instant::now() + PATIENCE;
