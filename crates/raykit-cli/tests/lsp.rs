@@ -416,6 +416,19 @@ fn formatting_applies_the_formatters_output() {
     // surface itself is left alone.
     assert_eq!(ranged[0]["range"]["start"], position(0, 43), "{ranged:?}");
     assert_eq!(ranged[0]["newText"], "\nlist\n\tsphere red 1 0 0 0\nend");
+
+    // Where no raykit.toml says how to indent, the editor's options do.
+    let spaced = server.request(
+        "textDocument/formatting",
+        json!({"textDocument": {"uri": URI}, "options": {"tabSize": 2, "insertSpaces": true}}),
+    );
+    let two_spaces = raykit_fmt::FormatOptions {
+        indent: raykit_fmt::Indent::Spaces(2),
+    };
+    assert_eq!(
+        spaced["result"][0]["newText"],
+        raykit_fmt::format(text, &two_spaces).as_str()
+    );
     server.stop();
 }
 

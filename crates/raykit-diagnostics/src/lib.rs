@@ -4,8 +4,10 @@
 //! to LSP. Neither invents text of its own.
 
 mod render;
+mod suggest;
 
 pub use render::{render, Renderer};
+pub use suggest::closest_match;
 
 use raykit_span::Span;
 

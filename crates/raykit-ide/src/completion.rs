@@ -194,22 +194,28 @@ pub fn completions(analysis: &Analysis, file: FileId, offset: u32) -> Vec<Comple
         .filter(|doc| doc.role == Role::SurfaceComponent)
         .map(|doc| doc.keyword)
         .collect();
-    let items: Vec<&str> = KEYWORDS
+    let mut items: Vec<&str> = KEYWORDS
         .iter()
         .filter(|doc| {
             !matches!(doc.role, Role::SurfaceComponent | Role::Texture)
                 && !LIGHT_TYPES[1..].contains(&doc.keyword)
         })
         .map(|doc| doc.keyword)
-        .chain([
-            "end",
-            "texture",
-            "translate",
-            "scale",
-            "rotate",
-            "transform",
-        ])
         .collect();
+    // Words that follow an object, offered once however the table files
+    // them.
+    for word in [
+        "end",
+        "texture",
+        "translate",
+        "scale",
+        "rotate",
+        "transform",
+    ] {
+        if !items.contains(&word) {
+            items.push(word);
+        }
+    }
     match context(text, offset) {
         Context::Expression => {
             let mut found = names(analysis, NameKind::Variable, CompletionKind::Variable);
@@ -239,8 +245,15 @@ pub fn completions(analysis: &Analysis, file: FileId, offset: u32) -> Vec<Comple
             found
         }
         Context::Item => {
-            let mut found = keywords(&items, CompletionKind::Keyword);
-            found.extend(snippets());
+            // A keyword with a snippet is offered as the snippet alone.
+            let snippets = snippets();
+            let plain: Vec<&str> = items
+                .iter()
+                .copied()
+                .filter(|word| !snippets.iter().any(|s| s.label == *word))
+                .collect();
+            let mut found = keywords(&plain, CompletionKind::Keyword);
+            found.extend(snippets);
             found
         }
     }
@@ -250,6 +263,16 @@ pub fn completions(analysis: &Analysis, file: FileId, offset: u32) -> Vec<Comple
 mod tests {
     use super::*;
     use crate::tests::analyse;
+
+    #[test]
+    fn every_item_is_offered_once() {
+        for text in ["", "sphere 1 0 0 0\n", "surface s diffuse 1 1 1 "] {
+            let labels = labels_at_end(text);
+            let mut seen = std::collections::HashSet::new();
+            let twice: Vec<&String> = labels.iter().filter(|l| !seen.insert(*l)).collect();
+            assert!(twice.is_empty(), "{text:?}: {twice:?}");
+        }
+    }
 
     fn labels_at_end(text: &str) -> Vec<String> {
         let analysis = analyse(text);

@@ -4,8 +4,9 @@
 //!
 //! Edits never wait for analysis: each edit starts a fresh analysis on a
 //! blocking thread, and a result is kept only if no newer edit arrived
-//! meanwhile (newest wins). Requests are answered from the last finished
-//! analysis.
+//! meanwhile (newest wins). A request waits, cancellably, for the analysis
+//! of every change sent before it, so no answer comes from older text; once
+//! that analysis exists it is answered at once.
 
 mod confine;
 mod convert;

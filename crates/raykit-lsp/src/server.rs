@@ -51,12 +51,40 @@ struct Document {
     /// Set when an edit makes the running analysis stale, which then stops
     /// at its next stage.
     running: Option<Arc<AtomicBool>>,
+    /// Counts every change of the text or the settings: the client's
+    /// version cannot tell them apart.
+    revision: u64,
+    /// The revision of the newest finished analysis, for requests that
+    /// wait for the changes sent before them to be analysed.
+    analysed: tokio::sync::watch::Sender<u64>,
     /// The preview render running for this document, if any: a newer edit
     /// or preview request cancels it.
     preview: Option<raykit_render::CancelToken>,
 }
 
+/// One analysis of a document: the client's version and the revision of
+/// the text taken.
+struct Round {
+    version: i32,
+    revision: u64,
+    text: String,
+}
+
 impl Document {
+    fn new(text: String, version: i32) -> Document {
+        Document {
+            text,
+            version,
+            analysis_wanted: true,
+            analysis: None,
+            analysing: false,
+            running: None,
+            revision: 1,
+            analysed: tokio::sync::watch::Sender::new(0),
+            preview: None,
+        }
+    }
+
     /// After the text changed: the running analysis and preview are stale.
     fn text_changed(&mut self, version: i32) {
         self.version = version;
@@ -66,15 +94,20 @@ impl Document {
         self.want_analysis();
     }
 
-    /// The version and text for an analysis about to start.
-    fn take_for_analysis(&mut self) -> (i32, String) {
+    /// What an analysis about to start takes.
+    fn take_for_analysis(&mut self) -> Round {
         self.analysis_wanted = false;
-        (self.version, self.text.clone())
+        Round {
+            version: self.version,
+            revision: self.revision,
+            text: self.text.clone(),
+        }
     }
 
     /// The running analysis, if any, is stale; the next takes the newest
     /// text and settings.
     fn want_analysis(&mut self) {
+        self.revision += 1;
         self.analysis_wanted = true;
         if let Some(stale) = &self.running {
             stale.store(true, Ordering::Relaxed);
@@ -247,7 +280,7 @@ impl Snapshot {
 
 /// `workspace/executeCommand` with `[uri, {width, height}]` (the size is
 /// optional; a width alone keeps the scene's aspect): renders the
-/// document's newest analysed text as a preview and answers
+/// document's text, with every edit sent before the command, as a preview and answers
 /// `{png: base64, width, height, warnings}`, or `{png: null, errors}` when
 /// the scene cannot be drawn. A newer edit or preview cancels a running one.
 pub const PREVIEW_COMMAND: &str = "raykit.renderPreview";
@@ -462,10 +495,15 @@ impl Shared {
     /// only mark it stale, and the next round takes the newest text, so a
     /// burst of typing on a large scene costs one analysis, not one per key.
     async fn analyze_and_publish(&self, uri: Uri) {
-        let Some((mut version, mut text)) = self.start_analysis(&uri) else {
+        let Some(mut round) = self.start_analysis(&uri) else {
             return;
         };
         loop {
+            let Round {
+                version,
+                revision,
+                text,
+            } = round;
             let path = uri.to_file_path().map(|path| path.into_owned());
             let name = path
                 .as_ref()
@@ -507,16 +545,22 @@ impl Shared {
             })
             .await;
             match finished {
-                Ok(Some(analysed)) => self.publish(&uri, version, Arc::new(analysed)).await,
+                Ok(Some(analysed)) => {
+                    self.publish(&uri, version, revision, Arc::new(analysed))
+                        .await
+                }
                 // A newer edit made it stale; the next round takes that text.
                 Ok(None) => {}
                 Err(failure) => {
+                    // Requests waiting for this revision get the analysis
+                    // before it rather than none.
+                    self.mark_analysed(&uri, revision);
                     let message = format!("analysis of {} failed: {failure}", uri.as_str());
                     self.client.log_message(MessageType::ERROR, message).await;
                 }
             }
             match self.next_round(&uri) {
-                Some(newer) => (version, text) = newer,
+                Some(newer) => round = newer,
                 None => return,
             }
         }
@@ -525,7 +569,7 @@ impl Shared {
     /// The document's version and text, unless an analysis of it runs or
     /// nothing changed since the last one: a task spawned for an edit may
     /// start after another task's analysis has taken that edit already.
-    fn start_analysis(&self, uri: &Uri) -> Option<(i32, String)> {
+    fn start_analysis(&self, uri: &Uri) -> Option<Round> {
         let mut state = self.state();
         let document = state.documents.get_mut(uri)?;
         if document.analysing || !document.analysis_wanted {
@@ -536,7 +580,7 @@ impl Shared {
     }
 
     /// After a round of analysis: the newer text to analyse, if any.
-    fn next_round(&self, uri: &Uri) -> Option<(i32, String)> {
+    fn next_round(&self, uri: &Uri) -> Option<Round> {
         let mut state = self.state();
         let document = state.documents.get_mut(uri)?;
         if !document.analysis_wanted {
@@ -546,12 +590,37 @@ impl Shared {
         Some(document.take_for_analysis())
     }
 
-    async fn publish(&self, uri: &Uri, version: i32, analysis: Arc<Analysed>) {
+    /// Requests waiting for `revision` of the document may go on.
+    fn mark_analysed(&self, uri: &Uri, revision: u64) {
+        if let Some(document) = self.state().documents.get(uri) {
+            document.analysed.send_replace(revision);
+        }
+    }
+
+    /// Waits until the document's analysis has caught up with every change
+    /// sent before this request, so that no answer comes from older text.
+    /// The protocol library drops a cancelled request's future, and the
+    /// wait with it; a closed document ends it too.
+    async fn caught_up(&self, uri: &Uri) {
+        let (mut analysed, wanted) = {
+            let state = self.state();
+            let Some(document) = state.documents.get(uri) else {
+                return;
+            };
+            (document.analysed.subscribe(), document.revision)
+        };
+        let _closed = analysed.wait_for(|revision| *revision >= wanted).await;
+    }
+
+    async fn publish(&self, uri: &Uri, version: i32, revision: u64, analysis: Arc<Analysed>) {
         let encoding = {
             let mut state = self.state();
             let encoding = state.encoding;
             match state.documents.get_mut(uri) {
-                Some(document) => document.analysis = Some(analysis.clone()),
+                Some(document) => {
+                    document.analysis = Some(analysis.clone());
+                    document.analysed.send_replace(revision);
+                }
                 None => return,
             }
             encoding
@@ -947,15 +1016,7 @@ impl LanguageServer for Backend {
                     open.text_changed(document.version);
                 }
                 None => {
-                    let opened = Document {
-                        text: document.text,
-                        version: document.version,
-                        analysis_wanted: true,
-                        analysis: None,
-                        analysing: false,
-                        running: None,
-                        preview: None,
-                    };
+                    let opened = Document::new(document.text, document.version);
                     state.documents.insert(document.uri.clone(), opened);
                 }
             }
@@ -1044,6 +1105,8 @@ impl LanguageServer for Backend {
     }
 
     async fn hover(&self, params: HoverParams) -> Result<Option<Hover>> {
+        self.caught_up(&params.text_document_position_params.text_document.uri)
+            .await;
         guarded("hover", || {
             let position = params.text_document_position_params;
             let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
@@ -1068,6 +1131,8 @@ impl LanguageServer for Backend {
         &self,
         params: GotoDefinitionParams,
     ) -> Result<Option<GotoDefinitionResponse>> {
+        self.caught_up(&params.text_document_position_params.text_document.uri)
+            .await;
         guarded("goto_definition", || {
             let position = params.text_document_position_params;
             let uri = position.text_document.uri;
@@ -1084,6 +1149,8 @@ impl LanguageServer for Backend {
     }
 
     async fn references(&self, params: ReferenceParams) -> Result<Option<Vec<Location>>> {
+        self.caught_up(&params.text_document_position.text_document.uri)
+            .await;
         guarded("references", || {
             let position = params.text_document_position;
             let uri = position.text_document.uri;
@@ -1110,6 +1177,8 @@ impl LanguageServer for Backend {
         &self,
         params: DocumentHighlightParams,
     ) -> Result<Option<Vec<DocumentHighlight>>> {
+        self.caught_up(&params.text_document_position_params.text_document.uri)
+            .await;
         guarded("document_highlight", || {
             let position = params.text_document_position_params;
             let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
@@ -1135,6 +1204,7 @@ impl LanguageServer for Backend {
         &self,
         params: DocumentSymbolParams,
     ) -> Result<Option<DocumentSymbolResponse>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("document_symbol", || {
             let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
                 return Ok(None);
@@ -1150,6 +1220,8 @@ impl LanguageServer for Backend {
     }
 
     async fn completion(&self, params: CompletionParams) -> Result<Option<CompletionResponse>> {
+        self.caught_up(&params.text_document_position.text_document.uri)
+            .await;
         guarded("completion", || {
             let position = params.text_document_position;
             let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
@@ -1164,6 +1236,8 @@ impl LanguageServer for Backend {
     }
 
     async fn signature_help(&self, params: SignatureHelpParams) -> Result<Option<SignatureHelp>> {
+        self.caught_up(&params.text_document_position_params.text_document.uri)
+            .await;
         guarded("signature_help", || {
             let position = params.text_document_position_params;
             let Some(snapshot) = self.snapshot(&position.text_document.uri) else {
@@ -1199,6 +1273,7 @@ impl LanguageServer for Backend {
     }
 
     async fn inlay_hint(&self, params: InlayHintParams) -> Result<Option<Vec<InlayHint>>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("inlay_hint", || {
             let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
                 return Ok(None);
@@ -1232,6 +1307,7 @@ impl LanguageServer for Backend {
         &self,
         params: TextDocumentPositionParams,
     ) -> Result<Option<PrepareRenameResponse>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("prepare_rename", || {
             let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
                 return Ok(None);
@@ -1245,6 +1321,8 @@ impl LanguageServer for Backend {
     }
 
     async fn rename(&self, params: RenameParams) -> Result<Option<WorkspaceEdit>> {
+        self.caught_up(&params.text_document_position.text_document.uri)
+            .await;
         guarded("rename", || {
             if let Some(reason) = raykit_ide::invalid_new_name(&params.new_name) {
                 return Err(jsonrpc::Error::invalid_params(reason));
@@ -1271,6 +1349,7 @@ impl LanguageServer for Backend {
     }
 
     async fn folding_range(&self, params: FoldingRangeParams) -> Result<Option<Vec<FoldingRange>>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("folding_range", || {
             let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
                 return Ok(None);
@@ -1298,6 +1377,7 @@ impl LanguageServer for Backend {
         &self,
         params: SelectionRangeParams,
     ) -> Result<Option<Vec<SelectionRange>>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("selection_range", || {
             let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
                 return Ok(None);
@@ -1332,6 +1412,7 @@ impl LanguageServer for Backend {
     }
 
     async fn document_link(&self, params: DocumentLinkParams) -> Result<Option<Vec<DocumentLink>>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("document_link", || {
             let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
                 return Ok(None);
@@ -1352,6 +1433,7 @@ impl LanguageServer for Backend {
     }
 
     async fn document_color(&self, params: DocumentColorParams) -> Result<Vec<ColorInformation>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("document_color", || {
             let Some(snapshot) = self.snapshot(&params.text_document.uri) else {
                 return Ok(Vec::new());
@@ -1391,6 +1473,7 @@ impl LanguageServer for Backend {
     }
 
     async fn code_action(&self, params: CodeActionParams) -> Result<Option<CodeActionResponse>> {
+        self.caught_up(&params.text_document.uri).await;
         guarded("code_action", || {
             let uri = params.text_document.uri;
             let Some(snapshot) = self.snapshot(&uri) else {
@@ -1497,6 +1580,8 @@ impl LanguageServer for Backend {
                 jsonrpc::Error::invalid_params("the first argument must be a document URI")
             })?;
         let size = params.arguments.get(1).cloned().unwrap_or_default();
+        // The preview draws the text as it is, every edit sent before it.
+        self.caught_up(&uri).await;
         let (analysis, cancel) = {
             let mut state = self.state();
             let Some(analysis) = state
@@ -1554,6 +1639,7 @@ impl LanguageServer for Backend {
         params: SemanticTokensParams,
     ) -> Result<Option<SemanticTokensResult>> {
         let uri = params.text_document.uri;
+        self.caught_up(&uri).await;
         guarded("semantic_tokens_full", || {
             let Some(snapshot) = self.snapshot(&uri) else {
                 return Ok(None);
@@ -1572,6 +1658,7 @@ impl LanguageServer for Backend {
         params: SemanticTokensDeltaParams,
     ) -> Result<Option<SemanticTokensFullDeltaResult>> {
         let uri = params.text_document.uri;
+        self.caught_up(&uri).await;
         guarded("semantic_tokens_full_delta", || {
             let Some(snapshot) = self.snapshot(&uri) else {
                 return Ok(None);

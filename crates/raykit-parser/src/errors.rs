@@ -6,6 +6,7 @@ use raykit_lexer::TokenKind;
 use raykit_preprocessor::{ExpansionId, Preprocessed};
 
 use crate::context::{OpenAggregate, TokenContext};
+use crate::items::{Table, NOT_AN_ITEM};
 
 /// "the name `foo`", "`sphere`", "the end of the file".
 pub(crate) fn describe_token(c: &TokenContext<'_>, index: usize) -> String {
@@ -41,7 +42,13 @@ fn list_alternatives(mut items: Vec<String>) -> String {
     }
 }
 
-pub(crate) fn to_diagnostic(c: &TokenContext<'_>, error: &Rich<'_, TokenKind>) -> Diagnostic {
+/// The diagnostic of a parse error; a name where an item must start gets
+/// the nearest item keyword offered (`spere`: did you mean `sphere`?).
+pub(crate) fn to_diagnostic(
+    c: &TokenContext<'_>,
+    table: &Table<'_>,
+    error: &Rich<'_, TokenKind>,
+) -> Diagnostic {
     let at = *error.span();
     let message = match error.reason() {
         RichReason::Custom(message) => message.clone(),
@@ -55,7 +62,13 @@ pub(crate) fn to_diagnostic(c: &TokenContext<'_>, error: &Rich<'_, TokenKind>) -
             )
         }
     };
+    let misspelt = (message.starts_with(NOT_AN_ITEM) && c.kind(at.start) == Some(TokenKind::Name))
+        .then(|| c.text(at.start))
+        .and_then(|word| Some((word, table.nearest_item_keyword(word)?)));
     let mut diagnostic = Diagnostic::error("syntax", c.span(at), message);
+    if let Some((word, keyword)) = misspelt {
+        diagnostic = diagnostic.with_suggestion(c.span(at), word, keyword);
+    }
     if let Some(token) = c.tokens.get(at.start) {
         diagnostic = with_macro_notes(c.pre, diagnostic, token.expansion);
     }

@@ -45,7 +45,19 @@ impl<'s> Table<'s> {
     pub(crate) fn starts_item(&self, kind: T) -> bool {
         self.get(kind).is_some()
     }
+
+    /// The keyword that starts an item nearest to a misspelt `word`.
+    pub(crate) fn nearest_item_keyword(&self, word: &str) -> Option<&'static str> {
+        let keywords = raykit_lexer::KEYWORDS
+            .iter()
+            .filter(|kind| self.starts_item(**kind))
+            .filter_map(|kind| kind.keyword_text());
+        raykit_diagnostics::closest_match(word, keywords)
+    }
 }
+
+/// How the error at a token that cannot start an item begins.
+pub(crate) const NOT_AN_ITEM: &str = "expected an object, a surface, a light or a setting";
 
 fn not_an_item<'s>(c: &TokenContext<'s>, at: usize, nested: bool) -> Rich<'s, T> {
     let span = SimpleSpan::from(at..at + 1);
@@ -61,7 +73,7 @@ fn not_an_item<'s>(c: &TokenContext<'s>, at: usize, nested: bool) -> Rich<'s, T>
             kind.keyword_text().unwrap_or_default()
         ),
         Some(_) => format!(
-            "expected an object, a surface, a light or a setting, found {}",
+            "{NOT_AN_ITEM}, found {}",
             crate::errors::describe_token(c, at)
         ),
     };

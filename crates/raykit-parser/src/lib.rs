@@ -359,11 +359,14 @@ impl Reader {
             },
             None => {}
         }
-        let (read, errors) = items::pieces(&context, table)
+        let (read, errors) = items::pieces(&context, table.clone())
             .parse(kinds)
             .into_output_errors();
-        self.diagnostics
-            .extend(errors.iter().map(|e| errors::to_diagnostic(&context, e)));
+        self.diagnostics.extend(
+            errors
+                .iter()
+                .map(|e| errors::to_diagnostic(&context, &table, e)),
+        );
         let read = read.unwrap_or_default();
         if read > 0 {
             self.last_site = Some(context.site(read - 1));

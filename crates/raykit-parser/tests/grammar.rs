@@ -711,3 +711,22 @@ fn aggregates_nested_past_the_parsers_limit_are_skipped_to_their_end() {
     };
     assert!(matches!(instance.object.kind, ObjectKind::Primitive { .. }));
 }
+
+#[test]
+fn a_misspelt_keyword_gets_the_nearest_item_keyword_offered() {
+    let parsed = parse_text("spere 1 0 0 0\nsphere 1 0 0 0\n");
+    let diagnostic = &parsed.parse.diagnostics[0];
+    assert!(
+        diagnostic.message.contains("found the name `spere`"),
+        "{diagnostic:?}"
+    );
+    assert_eq!(diagnostic.label, "did you mean `sphere`?");
+    let fix = &diagnostic.fixes[0];
+    assert!(!fix.safe);
+    assert_eq!(parsed.db.text(fix.edits[0].span), "spere");
+    assert_eq!(fix.edits[0].replacement, "sphere");
+    // A name far from every keyword gets no guess.
+    let parsed = parse_text("teapot 1 0 0 0\n");
+    assert!(parsed.parse.diagnostics[0].fixes.is_empty());
+    assert_eq!(parsed.parse.diagnostics[0].label, "");
+}

@@ -471,7 +471,10 @@ fn check_call(call: &ast::Call, scope: &mut impl Resolve) -> Option<Function> {
                     format!("`{}` is a number, not a function", name.text),
                 )
             } else {
-                let suggestion = names::closest(&name.text, Function::ALL.iter().map(|f| f.name()));
+                let suggestion = raykit_diagnostics::closest_match(
+                    &name.text,
+                    Function::ALL.iter().map(|f| f.name()),
+                );
                 names::undefined_name("function", name, suggestion)
             };
         scope.report(diagnostic);

@@ -11,7 +11,7 @@
 //! [`NameIndex`], for the language server (go to definition, references,
 //! rename) and the linter (unused names).
 
-use raykit_diagnostics::{Diagnostic, Edit, Fix};
+use raykit_diagnostics::Diagnostic;
 use raykit_parser::ast::{self, SmolStr};
 use raykit_span::{FileId, Span};
 use rustc_hash::FxHashMap;
@@ -261,9 +261,9 @@ impl Scope {
                         .filter(|d| d.target.kind() == unresolved.kind)
                         .map(|d| &*d.name);
                     let suggestion = if unresolved.kind == NameKind::Variable {
-                        closest(&unresolved.name, known.chain(PREDEFINED_VARIABLES))
+                        raykit_diagnostics::closest_match(&unresolved.name, known.chain(PREDEFINED_VARIABLES))
                     } else {
-                        closest(&unresolved.name, known)
+                        raykit_diagnostics::closest_match(&unresolved.name, known)
                     };
                     let name = ast::Name {
                         text: unresolved.name.clone(),
@@ -280,78 +280,13 @@ impl Scope {
 
 /// `no surface named `redd``, with a fix when a close name exists.
 pub(crate) fn undefined_name(noun: &str, name: &ast::Name, suggestion: Option<&str>) -> Diagnostic {
-    let mut diagnostic = Diagnostic::error(
+    let diagnostic = Diagnostic::error(
         "undefined-name",
         name.span,
         format!("no {noun} named `{}`", name.text),
     );
-    if let Some(suggestion) = suggestion {
-        diagnostic = diagnostic
-            .with_label(format!("did you mean `{suggestion}`?"))
-            .with_fix(Fix {
-                title: format!("replace `{}` by `{suggestion}`", name.text),
-                edits: vec![Edit {
-                    span: name.span,
-                    replacement: suggestion.to_owned(),
-                }],
-                safe: false,
-            });
-    }
-    diagnostic
-}
-
-/// The candidate nearest to `name` by edit distance, if it is near enough
-/// to be a plausible typo (at most a third of the name's length, and at
-/// least one edit).
-pub(crate) fn closest<'a>(
-    name: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<&'a str> {
-    let limit = (name.chars().count() / 3).max(1);
-    let mut best: Option<(usize, &str)> = None;
-    for candidate in candidates {
-        if candidate == name {
-            continue;
-        }
-        let distance = edit_distance(name, candidate);
-        if distance <= limit && best.is_none_or(|(d, _)| distance < d) {
-            best = Some((distance, candidate));
-        }
-    }
-    best.map(|(_, candidate)| candidate)
-}
-
-/// Levenshtein distance, by characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let substitution = diagonal + usize::from(ca != cb);
-            diagonal = row[j + 1];
-            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
-        }
-    }
-    row[b.len()]
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn edit_distances() {
-        assert_eq!(edit_distance("red", "redd"), 1);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "abc"), 3);
-    }
-
-    #[test]
-    fn closest_needs_to_be_close() {
-        assert_eq!(closest("redd", ["green", "red", "blue"]), Some("red"));
-        assert_eq!(closest("mirror", ["red", "blue"]), None);
-        assert_eq!(closest("sinn", ["sin", "sqrt"]), Some("sin"));
+    match suggestion {
+        Some(suggestion) => diagnostic.with_suggestion(name.span, &name.text, suggestion),
+        None => diagnostic,
     }
 }
