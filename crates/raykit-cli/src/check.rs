@@ -2,7 +2,7 @@
 //! print every finding in the chosen format, sum up.
 
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
@@ -16,9 +16,13 @@ use crate::PreprocessArgs;
 
 #[derive(Args)]
 pub struct CheckArgs {
-    /// Scene files and folders (searched for `*.ray`); `-` for standard input.
-    #[arg(required = true)]
+    /// Scene files and folders (searched for `*.ray`); `-` for standard
+    /// input. Default: the current folder.
     pub paths: Vec<PathBuf>,
+    /// The file standard input stands for: named in reports, and where its
+    /// includes, data files and raykit.toml are looked for.
+    #[arg(long, value_name = "NAME")]
+    pub stdin_filename: Option<PathBuf>,
     #[command(flatten)]
     pub preprocess: PreprocessArgs,
     /// Evaluate animated values at this frame.
@@ -38,6 +42,26 @@ pub struct CheckArgs {
     /// Make warnings count as errors for the exit code.
     #[arg(long, value_name = "warnings", value_parser = ["warnings"])]
     pub deny: Vec<String>,
+    /// Exit with 0 even when errors are found (2 still means trouble).
+    #[arg(long)]
+    pub exit_zero: bool,
+    /// Print the findings and nothing else: no summary line.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Instead of each finding, how many of each rule there are.
+    #[arg(long)]
+    pub statistics: bool,
+}
+
+/// What every scene of one `raykit check` is checked with.
+struct CheckRun<'a> {
+    workspace: Workspace,
+    fix: bool,
+    format: Format,
+    color: bool,
+    /// Checking one scene: its memory is left to the process's end.
+    leak: bool,
+    stdin_filename: Option<&'a Path>,
 }
 
 /// Exit codes: 0 no errors, 1 errors found, 2 a file could not be read,
@@ -83,17 +107,29 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         && match args.color.as_str() {
             "always" => true,
             "never" => false,
-            _ => std::io::stdout().is_terminal(),
+            _ => std::io::stdout().is_terminal() && !crate::no_color(),
         };
     if args.fix {
         crate::files::hold_interrupts_during_writes();
     }
-    let workspace = Workspace::new(args.preprocess.overrides(args.frame));
-    let (inputs, mut trouble) = collect_inputs(&args.paths, args.fix);
-    // With one scene the process ends right after it: freeing a large
-    // scene piece by piece would only delay the exit.
-    let leak = inputs.len() == 1;
-    let check = |input| check_one(input, &workspace, args.fix, format, color, leak);
+    let paths = if args.paths.is_empty() {
+        vec![PathBuf::from(".")]
+    } else {
+        args.paths.clone()
+    };
+    let (inputs, mut trouble) = collect_inputs(&paths, args.fix);
+    let run = CheckRun {
+        workspace: Workspace::new(args.preprocess.overrides(args.frame)),
+        fix: args.fix,
+        format,
+        color,
+        // With one scene the process ends right after it: freeing a large
+        // scene piece by piece would only delay the exit.
+        leak: inputs.len() == 1,
+        stdin_filename: args.stdin_filename.as_deref(),
+    };
+    let leak = run.leak;
+    let check = |input| check_one(input, &run);
     // One scene is checked on this thread: there is nothing to share out,
     // and the pool's threads would only take memory and time to start.
     let outcomes: Vec<Outcome> = if leak {
@@ -120,7 +156,9 @@ pub fn run(args: &CheckArgs) -> ExitCode {
                 eprintln!("{line}");
             }
         }
-        let _ = write!(out, "{}", outcome.text);
+        if !args.statistics {
+            let _ = write!(out, "{}", outcome.text);
+        }
         if let Some(found) = outcome.findings {
             summary.files += 1;
             for finding in &found.findings {
@@ -137,23 +175,34 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     for problem in &trouble {
         eprintln!("error: {}", problem.trim_end());
     }
+    if args.statistics {
+        let _ = write!(out, "{}", statistics(&files));
+    }
     let line = summary_line(&summary);
     match format {
         Format::Human | Format::Github => {
-            let _ = writeln!(out, "{line}");
+            if !args.quiet {
+                let _ = writeln!(out, "{line}");
+            }
         }
         Format::Json => {
             let _ = write!(out, "{}", report::json(&files, &summary));
-            eprintln!("{line}");
+            if !args.quiet {
+                eprintln!("{line}");
+            }
         }
         Format::Sarif => {
             let _ = write!(out, "{}", report::sarif(&files));
-            eprintln!("{line}");
+            if !args.quiet {
+                eprintln!("{line}");
+            }
         }
     }
     let deny_warnings = args.deny.iter().any(|d| d == "warnings");
     if !trouble.is_empty() {
         ExitCode::from(EXIT_TROUBLE)
+    } else if args.exit_zero {
+        ExitCode::SUCCESS
     } else if summary.errors > 0 || (deny_warnings && summary.warnings > 0) {
         ExitCode::from(EXIT_FINDINGS)
     } else {
@@ -199,19 +248,20 @@ fn collect_inputs(paths: &[PathBuf], fix: bool) -> (Vec<Input>, Vec<String>) {
     (inputs, trouble)
 }
 
-fn check_one(
-    input: Input,
-    workspace: &Workspace,
-    fix: bool,
-    format: Format,
-    color: bool,
-    leak: bool,
-) -> Outcome {
+fn check_one(input: Input, run: &CheckRun<'_>) -> Outcome {
+    let CheckRun {
+        ref workspace,
+        fix,
+        format,
+        color,
+        leak,
+        ..
+    } = *run;
     let mut outcome = Outcome::default();
     let (name, path, stdin) = match input {
         Input::Stdin => {
-            let cwd = std::env::current_dir().ok().map(|dir| dir.join("<stdin>"));
-            ("<stdin>".to_owned(), cwd, true)
+            let (name, located) = crate::files::stdin_location(run.stdin_filename);
+            (name, located, true)
         }
         Input::File(path) => (path.display().to_string(), Some(path), false),
     };
@@ -248,7 +298,7 @@ fn check_one(
         }
     };
     // Standard input is not a file to fix in place.
-    let path = path.filter(|_| name != "<stdin>");
+    let path = path.filter(|_| !stdin);
     let mut findings = raykit_lint::lint(&analysis, &settings.lint);
     if fix {
         if let (Some(path), Some((fixed, changes))) =
@@ -343,10 +393,33 @@ fn apply_safe_fixes(
 
 fn summary_line(summary: &Summary) -> String {
     let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
-    format!(
-        "{}, {} in {}",
+    let mut counts = vec![
         plural(summary.errors, "error"),
         plural(summary.warnings, "warning"),
-        plural(summary.files, "file")
-    )
+    ];
+    if summary.infos > 0 {
+        counts.push(plural(summary.infos, "info"));
+    }
+    if summary.hints > 0 {
+        counts.push(plural(summary.hints, "hint"));
+    }
+    format!("{} in {}", counts.join(", "), plural(summary.files, "file"))
+}
+
+/// How many findings of each rule (or other code) there are, most first:
+/// `   3  RK204  unused-surface`.
+fn statistics(files: &[FileFindings]) -> String {
+    let mut counts: Vec<(usize, &str, &str)> = Vec::new();
+    for finding in files.iter().flat_map(|file| &file.findings) {
+        let rule = finding.rule.unwrap_or("");
+        match counts.iter_mut().find(|(_, _, code)| *code == finding.code) {
+            Some((count, _, _)) => *count += 1,
+            None => counts.push((1, rule, finding.code)),
+        }
+    }
+    counts.sort_by(|a, b| b.0.cmp(&a.0).then(a.2.cmp(b.2)));
+    counts
+        .iter()
+        .map(|(count, rule, code)| format!("{count:>5}  {rule:<6} {code}\n"))
+        .collect()
 }

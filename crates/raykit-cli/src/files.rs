@@ -84,6 +84,20 @@ extern "C" fn on_bus_error(_signum: c_int) {
     }
 }
 
+/// What standard input is called in reports and where it is taken to be
+/// (for its includes, data files and raykit.toml): the `--stdin-filename`
+/// given, else `<stdin>` in the current folder.
+pub fn stdin_location(stdin_filename: Option<&Path>) -> (String, Option<PathBuf>) {
+    let cwd = std::env::current_dir().ok();
+    match stdin_filename {
+        Some(name) => (
+            name.display().to_string(),
+            Some(cwd.map_or_else(|| name.to_path_buf(), |cwd| cwd.join(name))),
+        ),
+        None => ("<stdin>".to_owned(), cwd.map(|dir| dir.join("<stdin>"))),
+    }
+}
+
 /// Reads standard input, giving up one byte past `limit` (a pipe has no
 /// size to look at first).
 pub fn read_stdin(limit: u64) -> Result<FileBytes, String> {

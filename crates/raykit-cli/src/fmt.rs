@@ -22,6 +22,73 @@ pub struct FmtArgs {
     /// Write nothing: print a unified diff of what would change.
     #[arg(long)]
     pub diff: bool,
+    /// Format only the items this range touches, written as ruff writes
+    /// it: START_LINE:START_COL-END_LINE:END_COL, 1-based, the end
+    /// exclusive, columns counting characters; columns may be left out
+    /// (`3-7`), and so may either end (`3`, `-7`). One file only.
+    #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
+    pub range: Option<LineRange>,
+}
+
+/// A position as `--range` writes it: a 1-based line and column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LineCol {
+    line: usize,
+    column: usize,
+}
+
+/// `--range`: from a position (the start when `None`) to one before
+/// another (the end when `None`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LineRange {
+    start: Option<LineCol>,
+    end: Option<LineCol>,
+}
+
+fn parse_range(text: &str) -> Result<LineRange, String> {
+    let position = |part: &str| -> Result<Option<LineCol>, String> {
+        if part.is_empty() {
+            return Ok(None);
+        }
+        let (line, column) = part.split_once(':').unwrap_or((part, "1"));
+        let number = |n: &str| match n.trim().parse::<usize>() {
+            Ok(n) if n > 0 => Ok(n),
+            _ => Err(format!(
+                "`{text}` is not START_LINE:START_COL-END_LINE:END_COL (1-based)"
+            )),
+        };
+        Ok(Some(LineCol {
+            line: number(line)?,
+            column: number(column)?,
+        }))
+    };
+    let (start, end) = text.split_once('-').unwrap_or((text, ""));
+    Ok(LineRange {
+        start: position(start)?,
+        end: position(end)?,
+    })
+}
+
+impl LineRange {
+    /// The byte offsets of the range in `text`; a position past a line's
+    /// end is its end, past the last line the text's end.
+    fn offsets(&self, text: &str) -> std::ops::Range<usize> {
+        let line_starts: Vec<usize> = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(at, _)| at + 1))
+            .collect();
+        let offset = |at: LineCol| {
+            let Some(&start) = line_starts.get(at.line - 1) else {
+                return text.len();
+            };
+            let line = text[start..].split('\n').next().unwrap_or("");
+            let line = line.strip_suffix('\r').unwrap_or(line);
+            let within: usize = line.chars().take(at.column - 1).map(char::len_utf8).sum();
+            start + within
+        };
+        let start = self.start.map_or(0, offset);
+        let end = self.end.map_or(text.len(), offset);
+        start.min(end)..end.max(start)
+    }
 }
 
 /// Exit codes: 0 all formatted (or written), 1 `--check`/`--diff` found a
@@ -44,6 +111,10 @@ pub fn run(args: &FmtArgs) -> ExitCode {
     } else {
         args.paths.clone()
     };
+    if args.range.is_some() && (paths.len() != 1 || paths[0].is_dir()) {
+        eprintln!("error: --range formats one file (or standard input) at a time");
+        return ExitCode::from(EXIT_TROUBLE);
+    }
     let mut changed = 0usize;
     let mut trouble = false;
     for path in paths {
@@ -108,13 +179,29 @@ fn format_one(path: &Path, args: &FmtArgs) -> Result<Outcome, String> {
         (path.display().to_string(), bytes)
     };
     let source = SourceFile::from_bytes(name.as_str(), Some(located_at.clone()), bytes);
-    let formatted = format_file(
-        &source.text,
-        Some(&located_at),
-        &settings.analysis.preprocess,
-        &DiskLoader,
-        &settings.format,
-    );
+    let formatted = match &args.range {
+        None => format_file(
+            &source.text,
+            Some(&located_at),
+            &settings.analysis.preprocess,
+            &DiskLoader,
+            &settings.format,
+        ),
+        Some(range) => {
+            let errors = raykit_fmt::syntax_error_offsets(
+                &source.text,
+                Some(&located_at),
+                &settings.analysis.preprocess,
+                &DiskLoader,
+            );
+            let range = range.offsets(&source.text);
+            let mut text = source.text.to_string();
+            if let Some(edit) = raykit_fmt::format_range(&text, &errors, range, &settings.format) {
+                text.replace_range(edit.range, &edit.new_text);
+            }
+            text
+        }
+    };
     let original = source.original_bytes();
     let formatted_bytes = with_invalid_bytes(&formatted, &source);
     let changed = formatted_bytes != original;

@@ -33,6 +33,14 @@ enum Command {
     Rule(rule::RuleArgs),
     /// Run the language server on standard input and output.
     Lsp,
+    /// Print a completion script for a shell, e.g. `raykit completions
+    /// bash > /etc/bash_completion.d/raykit`.
+    Completions {
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), e.g. `raykit man > raykit.1`.
+    Man,
 }
 
 /// What the preprocessor is told, as cpp would be.
@@ -58,6 +66,12 @@ impl PreprocessArgs {
     }
 }
 
+/// Whether the user asked for no colour anywhere (https://no-color.org):
+/// `NO_COLOR` set and not empty. An explicit `--color always` still wins.
+pub fn no_color() -> bool {
+    std::env::var_os("NO_COLOR").is_some_and(|value| !value.is_empty())
+}
+
 fn main() -> ExitCode {
     memory::set_up();
     let cli = match Cli::try_parse() {
@@ -78,5 +92,20 @@ fn main() -> ExitCode {
         Command::Render(args) => render::run(&args),
         Command::Rule(args) => rule::run(&args),
         Command::Lsp => lsp::run(),
+        Command::Completions { shell } => {
+            let mut command = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut command, "raykit", &mut std::io::stdout());
+            ExitCode::SUCCESS
+        }
+        Command::Man => {
+            let page = clap_mangen::Man::new(<Cli as clap::CommandFactory>::command());
+            match page.render(&mut std::io::stdout()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(err) => {
+                    eprintln!("error: cannot write the manual page: {err}");
+                    ExitCode::from(2)
+                }
+            }
+        }
     }
 }

@@ -19,9 +19,14 @@ use crate::PreprocessArgs;
 
 #[derive(Args)]
 pub struct RenderArgs {
-    /// The scene file.
+    /// The scene file; `-` reads standard input.
     pub scene: PathBuf,
-    /// The image to write: PNG, or PPM when the name ends in `.ppm`.
+    /// The file standard input stands for: named in messages, and where
+    /// its includes, data files and raykit.toml are looked for.
+    #[arg(long, value_name = "NAME")]
+    pub stdin_filename: Option<PathBuf>,
+    /// The image to write: PNG, or PPM when the name ends in `.ppm`; `-`
+    /// writes a PNG to standard output.
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
     /// Pixels across and up, as WIDTHxHEIGHT (instead of `screen`).
@@ -117,7 +122,14 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         convention: Some(args.convention()),
         ..args.preprocess.overrides(args.frame)
     };
-    let loaded = raykit_settings::Workspace::new(overrides).for_scene(&args.scene);
+    let from_stdin = args.scene.as_os_str() == "-";
+    let (name, located) = if from_stdin {
+        crate::files::stdin_location(args.stdin_filename.as_deref())
+    } else {
+        (args.scene.display().to_string(), Some(args.scene.clone()))
+    };
+    let config_start = located.clone().unwrap_or_else(|| PathBuf::from("."));
+    let loaded = raykit_settings::Workspace::new(overrides).for_scene(&config_start);
     let settings = match &loaded {
         Ok(settings) => settings,
         Err(problem) => {
@@ -130,14 +142,13 @@ pub fn run(args: &RenderArgs) -> ExitCode {
     let mut options = settings.analysis.clone();
     options.keep_syntax = false;
     let limit = options.preprocess.limits.max_file_size;
-    let analysis = match crate::files::read_scene(&args.scene, limit) {
-        Ok(bytes) => analyze(
-            &args.scene.display().to_string(),
-            Some(args.scene.clone()),
-            bytes,
-            &options,
-            &DiskLoader,
-        ),
+    let bytes = if from_stdin {
+        crate::files::read_stdin(limit)
+    } else {
+        crate::files::read_scene(&args.scene, limit)
+    };
+    let analysis = match bytes {
+        Ok(bytes) => analyze(&name, located.clone(), bytes, &options, &DiskLoader),
         Err(problem) => {
             eprintln!("error: {problem}");
             return ExitCode::from(EXIT_TROUBLE);
@@ -179,7 +190,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             ]
         })
     });
-    let search = settings.data_search(Some(&args.scene));
+    let search = settings.data_search(located.as_deref());
     let stereo = match (args.eye.as_deref(), args.stereo.as_deref()) {
         (Some("left"), _) => Some(Stereo::Eye(Eye::Left)),
         (Some(_), _) => Some(Stereo::Eye(Eye::Right)),
@@ -248,7 +259,12 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             }
         }
     };
-    if let Err(err) = crate::files::write_atomically(&output, &bytes) {
+    let written = if output.as_os_str() == "-" {
+        std::io::stdout().lock().write_all(&bytes)
+    } else {
+        crate::files::write_atomically(&output, &bytes)
+    };
+    if let Err(err) = written {
         eprintln!("error: cannot write {}: {err}", output.display());
         return ExitCode::from(EXIT_FAILED);
     }

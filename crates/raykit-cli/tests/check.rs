@@ -1,9 +1,11 @@
 //! `raykit check` as a user runs it: exit codes, reports with file, line
 //! and column, standard input, -D and -I.
 
-use std::io::Write;
+#[path = "support/stdin.rs"]
+mod stdin;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 
 fn raykit() -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_raykit"));
@@ -74,11 +76,6 @@ fn unreadable_files_and_bad_arguments_exit_2() {
     assert_eq!(output.status.code(), Some(2));
     assert!(text(&output).contains("cannot read /no/such/scene.ray"));
     let output = Command::new(env!("CARGO_BIN_EXE_raykit"))
-        .arg("check")
-        .output()
-        .unwrap();
-    assert_eq!(output.status.code(), Some(2), "no paths");
-    let output = Command::new(env!("CARGO_BIN_EXE_raykit"))
         .arg("frobnicate")
         .output()
         .unwrap();
@@ -87,19 +84,7 @@ fn unreadable_files_and_bad_arguments_exit_2() {
 
 #[test]
 fn reads_standard_input() {
-    let mut child = raykit()
-        .arg("-")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"sphere 1 0 0\n")
-        .unwrap();
-    let output = child.wait_with_output().unwrap();
+    let output = stdin::run_with_stdin(raykit().arg("-"), b"sphere 1 0 0\n");
     let report = text(&output);
     assert_eq!(output.status.code(), Some(1), "{report}");
     assert!(report.contains("<stdin>:1:1"), "{report}");
@@ -216,7 +201,10 @@ fn folders_are_searched_and_summed_up() {
     let output = raykit().arg(dir.path()).output().unwrap();
     let report = text(&output);
     assert_eq!(output.status.code(), Some(1), "{report}");
-    assert!(report.contains("1 error, 1 warning in 2 files"), "{report}");
+    assert!(
+        report.contains("1 error, 1 warning, 2 hints in 2 files"),
+        "{report}"
+    );
 }
 
 #[test]
@@ -443,4 +431,88 @@ fn rule_explains_one_and_lists_all() {
 /// Every listed line names a rule code.
 fn raykit_lint_rule_count(list: &str) -> usize {
     list.lines().filter(|line| line.starts_with("RK")).count()
+}
+
+/// `raykit check ARGS` in `dir`, with `input` on its standard input.
+fn run_in(dir: &Path, args: &[&str], input: &[u8], env: &[(&str, &str)]) -> Output {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_raykit"));
+    command
+        .arg("check")
+        .args(args)
+        .current_dir(dir)
+        .envs(env.iter().copied());
+    stdin::run_with_stdin(&mut command, input)
+}
+
+#[test]
+fn the_conventions_users_expect_of_a_linter() {
+    let dir = tempfile::tempdir().unwrap();
+    // An undefined surface, two unused ones, the default eye (a hint).
+    let scene = "surface a\nsurface b\nsphere nosuch 1 0 0 0\nlight 1 point 0 0 5\n";
+    std::fs::write(dir.path().join("s.ray"), scene).unwrap();
+    let plain: &[(&str, &str)] = &[];
+    // No path: the current folder.
+    let output = run_in(dir.path(), &[], b"", plain);
+    let report = text(&output);
+    assert_eq!(output.status.code(), Some(1), "{report}");
+    assert!(report.contains("s.ray:3:8"), "{report}");
+    // The summary counts hints too, and calls them hints.
+    assert!(
+        report.contains("1 error, 2 warnings, 1 hint in 1 file"),
+        "{report}"
+    );
+    // --exit-zero: findings, but status 0; trouble still says 2.
+    let output = run_in(dir.path(), &["--exit-zero"], b"", plain);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output));
+    let output = run_in(dir.path(), &["--exit-zero", "nowhere.ray"], b"", plain);
+    assert_eq!(output.status.code(), Some(2), "{}", text(&output));
+    // --quiet: the findings and no summary line.
+    let output = run_in(dir.path(), &["--quiet"], b"", plain);
+    let report = text(&output);
+    assert!(
+        report.contains("s.ray:3:8") && !report.contains("in 1 file"),
+        "{report}"
+    );
+    // --statistics: a count per rule instead of each finding.
+    let output = run_in(dir.path(), &["--statistics"], b"", plain);
+    let report = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        report.contains("    2  RK204  unused-surface\n"),
+        "{report}"
+    );
+    assert!(
+        report.contains("    1  RK201  undefined-name\n"),
+        "{report}"
+    );
+    assert!(!report.contains("s.ray:3:8"), "{report}");
+    // NO_COLOR: no escape codes even where colour would be chosen; here
+    // standard output is a pipe, so only --color=always shows the effect
+    // of the flag winning over the variable.
+    let output = run_in(dir.path(), &["--color=always"], b"", &[("NO_COLOR", "1")]);
+    assert!(String::from_utf8_lossy(&output.stdout).contains('\u{1b}'));
+}
+
+#[test]
+fn standard_input_can_stand_for_a_named_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("lib")).unwrap();
+    std::fs::write(dir.path().join("lib/part.ray"), "surface p diffuse 1 0 0\n").unwrap();
+    std::fs::write(
+        dir.path().join("raykit.toml"),
+        "[preprocessor]\ninclude-dirs = [\"lib\"]\n",
+    )
+    .unwrap();
+    let text_in = b"#include \"part.ray\"\nlight 1 point 0 0 5\nsphere p 1 0 0\n";
+    let output = run_in(
+        dir.path(),
+        &["-", "--stdin-filename", "scenes/mine.ray"],
+        text_in,
+        &[],
+    );
+    let report = text(&output);
+    // Named as given; its raykit.toml (found from its folder up) lets the
+    // include resolve, so the only error is the short sphere.
+    assert_eq!(output.status.code(), Some(1), "{report}");
+    assert!(report.contains("scenes/mine.ray:3:1"), "{report}");
+    assert!(!report.contains("include-not-found"), "{report}");
 }

@@ -159,3 +159,50 @@ fn a_read_only_folder_leaves_the_original_untouched() {
         assert_eq!(text, TIDY);
     }
 }
+
+#[test]
+fn a_range_formats_only_the_items_it_touches() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "fov   45\nlist sphere 1 0 0 0   end\nsphere   1 0 0 0\n";
+    let path = scene(dir.path(), "a.ray", text.as_bytes());
+    let formatted = |range: &str| {
+        scene(dir.path(), "a.ray", text.as_bytes());
+        let output = fmt(&["--range", range, "a.ray"], dir.path());
+        assert!(output.status.success(), "{range}: {output:?}");
+        std::fs::read_to_string(&path).unwrap()
+    };
+    // The list alone, by lines and columns as ruff writes them.
+    assert_eq!(
+        formatted("2:1-2:5"),
+        "fov   45\nlist\n\tsphere 1 0 0 0\nend\nsphere   1 0 0 0\n"
+    );
+    // Lines without columns; an open end; an open start.
+    assert_eq!(
+        formatted("3-4"),
+        "fov   45\nlist sphere 1 0 0 0   end\nsphere 1 0 0 0\n"
+    );
+    assert_eq!(
+        formatted("3"),
+        "fov   45\nlist sphere 1 0 0 0   end\nsphere 1 0 0 0\n"
+    );
+    // The end is exclusive: up to line 3 column 1 is lines 1 and 2.
+    assert_eq!(
+        formatted("-3"),
+        "fov 45\nlist\n\tsphere 1 0 0 0\nend\nsphere   1 0 0 0\n"
+    );
+    // Bad ranges and more than one file are usage errors.
+    assert_eq!(
+        fmt(&["--range", "0:1", "a.ray"], dir.path()).status.code(),
+        Some(2)
+    );
+    assert_eq!(
+        fmt(&["--range", "x", "a.ray"], dir.path()).status.code(),
+        Some(2)
+    );
+    assert_eq!(
+        fmt(&["--range", "1", "a.ray", "a.ray"], dir.path())
+            .status
+            .code(),
+        Some(2)
+    );
+}

@@ -1,6 +1,9 @@
 //! `raykit render` as a user runs it: outputs, sizes, limits, stereo, and
 //! no file left behind when rendering fails.
 
+#[path = "support/stdin.rs"]
+mod stdin;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -241,4 +244,24 @@ fn the_programs_eye_is_the_default_and_the_guides_is_asked_for() {
     assert_eq!(coverage[0], coverage[1], "{coverage:?}");
     assert!(coverage[2] > coverage[0], "{coverage:?}");
     assert_eq!(coverage[3], coverage[2], "{coverage:?}");
+}
+
+#[test]
+fn a_scene_on_standard_input_renders_to_standard_output() {
+    let dir = Dir::new();
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_raykit"));
+    command
+        .args(["render", "-", "-o", "-", "--size", "8x8"])
+        .args(["--stdin-filename", "mine.ray"])
+        .current_dir(dir.path(""));
+    let output = stdin::run_with_stdin(&mut command, SCENE.as_bytes());
+    assert!(output.status.success(), "{}", text(&output));
+    assert_eq!(&output.stdout[..8], b"\x89PNG\r\n\x1a\n");
+    // A broken scene on standard input is reported under the name given.
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_raykit"));
+    command.args(["render", "-", "-o", "-", "--stdin-filename", "mine.ray"]);
+    let output = stdin::run_with_stdin(&mut command, b"sphere 1 0 0\n");
+    assert!(!output.status.success());
+    assert!(text(&output).contains("mine.ray:1:1"), "{}", text(&output));
+    assert!(output.stdout.is_empty());
 }

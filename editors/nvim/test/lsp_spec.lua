@@ -104,5 +104,20 @@ vim.lsp.buf.format({ bufnr = 0, async = false, timeout_ms = 10000 })
 local after = table.concat(vim.api.nvim_buf_get_lines(0, 0, -1, false), "\n") .. "\n"
 check("formatting applies the formatter's output", after == expected, { after = after, expected = expected })
 
+-- A render of the broken buffer names the user's file, not a copy of it.
+local notified = {}
+local notify = vim.notify
+vim.notify = function(message)
+  table.insert(notified, message)
+end
+require("raykit").render(vim.fn.tempname() .. ".png")
+vim.notify = notify
+local message = table.concat(notified, "\n")
+check(
+  "render errors name the buffer's file",
+  message:find(vim.fs.basename(arg[1]), 1, true) and message:find("4 numbers, found 3", 1, true),
+  message
+)
+
 io.stdout:write("raykit nvim: all checks passed\n")
 vim.cmd("qa!")

@@ -32,16 +32,18 @@ function M.start(buffer)
 end
 
 -- Renders the buffer's scene (saved or not) to `output` with `raykit render`.
--- The text goes through a temporary file; the scene's own folder is an
--- include directory, so its includes and textures are still found.
+-- The text goes on standard input, named as the buffer's file, so that its
+-- includes, textures and raykit.toml are found beside it and messages name
+-- the user's file.
 local function render(buffer, output, extra)
   local scene = vim.api.nvim_buf_get_name(buffer)
-  local copy = vim.fn.tempname() .. ".ray"
-  vim.fn.writefile(vim.api.nvim_buf_get_lines(buffer, 0, -1, false), copy)
-  local args = { raykit_binary(), "render", copy, "-o", output, "-I", vim.fs.dirname(scene) }
+  local text = table.concat(vim.api.nvim_buf_get_lines(buffer, 0, -1, false), "\n") .. "\n"
+  local args = { raykit_binary(), "render", "-", "-o", output }
+  if scene ~= "" then
+    vim.list_extend(args, { "--stdin-filename", scene })
+  end
   vim.list_extend(args, extra or {})
-  local result = vim.system(args, { text = true }):wait()
-  vim.fn.delete(copy)
+  local result = vim.system(args, { text = true, stdin = text }):wait()
   if result.code ~= 0 then
     vim.notify("raykit render failed:\n" .. (result.stderr or ""), vim.log.levels.ERROR)
     return false
