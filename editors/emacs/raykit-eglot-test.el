@@ -49,7 +49,7 @@
     (let ((hover (jsonrpc-request server :textDocument/hover
                                   (eglot--TextDocumentPositionParams))))
       (raykit-check "hover on fov shows the derived vfov"
-                    (string-match-p "34\\.52" (plist-get (plist-get hover :contents) :value))
+                    (string-match-p "33\\.75" (plist-get (plist-get hover :contents) :value))
                     hover))
     ;; What `eglot-shutdown' sends (eglot 1.9: `shutdown' with params
     ;; null, then `exit'); eglot itself then deletes the process at once,

@@ -139,6 +139,30 @@ fn errors_inside_an_include_land_in_that_file() {
     let report = text(&output);
     assert_eq!(output.status.code(), Some(1), "{report}");
     assert!(report.contains("part.ray:2:1"), "{report}");
+    // It says where the file was included, as a label and a note.
+    assert!(report.contains("main.ray:2:1"), "{report}");
+    assert!(report.contains("included here"), "{report}");
+    // And so does the JSON.
+    let output = raykit()
+        .args(["--format", "json"])
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let json = json_of(&output);
+    let finding = &json["files"][0]["findings"][0];
+    assert_eq!(finding["code"], "syntax", "{json}");
+    let related = &finding["related"][0];
+    assert_eq!(related["message"], "included here", "{json}");
+    assert_eq!(related["start"]["line"], 2, "{json}");
+    assert!(
+        related["file"].as_str().unwrap().ends_with("main.ray"),
+        "{json}"
+    );
+    let notes = finding["notes"].to_string();
+    assert!(
+        notes.contains("included from") && notes.contains("main.ray:2"),
+        "{json}"
+    );
 }
 
 fn raykit_in(dir: &Path) -> Command {

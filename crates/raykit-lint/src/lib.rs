@@ -99,12 +99,27 @@ pub fn lint(analysis: &Analysis, settings: &LintSettings) -> Vec<Diagnostic> {
                     diagnostic.severity = severity;
                 }
             }
-            Some(diagnostic)
+            Some(placed_in_its_includes(analysis, diagnostic))
         })
         .collect();
     let root = analysis.root;
     all.sort_by_key(|d| (d.span.file != root, d.span.file, d.span.start));
     all
+}
+
+/// A finding in an included file says how that file was included, as the
+/// preprocessor's own findings do.
+fn placed_in_its_includes(analysis: &Analysis, diagnostic: Diagnostic) -> Diagnostic {
+    let file = diagnostic.span.file;
+    let placed = diagnostic
+        .related
+        .iter()
+        .any(|label| label.message == "included here");
+    if file == analysis.root || placed {
+        return diagnostic;
+    }
+    let chain = analysis.preprocessed.include_chain(file);
+    raykit_preprocessor::with_include_chain(&analysis.db, diagnostic, &chain)
 }
 
 /// A number as a scene would write it: no trailing zeros, at most four

@@ -113,6 +113,23 @@ pub struct Include {
     pub resolved: Option<FileId>,
 }
 
+/// `diagnostic`, in an included file, with the way it was included:
+/// "included here" at the innermost `#include` line of `chain` and a note
+/// `included from FILE:LINE` for each.
+pub fn with_include_chain(db: &SourceDb, mut diagnostic: Diagnostic, chain: &[Span]) -> Diagnostic {
+    if let Some(&innermost) = chain.first() {
+        diagnostic = diagnostic.with_related(innermost, "included here");
+    }
+    for directive in chain {
+        let file = db.get(directive.file);
+        let line = file.line_col(directive.start).line + 1;
+        diagnostic
+            .notes
+            .push(format!("included from {}:{line}", file.name));
+    }
+    diagnostic
+}
+
 /// What rayshade's parser would see, and how it got there.
 #[derive(Clone, Debug, Default)]
 pub struct Preprocessed {
@@ -143,6 +160,24 @@ impl Preprocessed {
         self.expansion_chain(token.expansion)
             .last()
             .map_or(token.span, |outermost| outermost.site)
+    }
+
+    /// The `#include` lines that lead from the root to `file`, innermost
+    /// first, each file placed by its first include.
+    pub fn include_chain(&self, file: FileId) -> Vec<Span> {
+        let mut chain = Vec::new();
+        let mut current = file;
+        // Each step goes to a file included earlier, so the chain is at
+        // most as long as the includes; the bound keeps a hand-made loop
+        // from going round.
+        while current != self.root && chain.len() < self.includes.len() {
+            let Some(include) = self.includes.iter().find(|i| i.resolved == Some(current)) else {
+                break;
+            };
+            chain.push(include.directive);
+            current = include.directive.file;
+        }
+        chain
     }
 
     /// The chain of expansions from innermost to outermost.
@@ -678,16 +713,7 @@ impl<'a> Preprocessor<'a> {
             return;
         }
         let chain = self.include_chain(diagnostic.span.file);
-        if let Some(&innermost) = chain.first() {
-            diagnostic = diagnostic.with_related(innermost, "included here");
-        }
-        for directive in chain {
-            let file = self.db.get(directive.file);
-            let line = file.line_col(directive.start).line + 1;
-            diagnostic
-                .notes
-                .push(format!("included from {}:{line}", file.name));
-        }
+        diagnostic = with_include_chain(self.db, diagnostic, &chain);
         self.out.diagnostics.push(diagnostic);
     }
 

@@ -2,6 +2,7 @@
 // restarts it with a back-off when it dies. Everything about the language
 // comes from the server.
 import { execFile } from "node:child_process";
+import { existsSync } from "node:fs";
 import * as path from "node:path";
 import * as vscode from "vscode";
 import {
@@ -18,10 +19,22 @@ const RESTART_DELAYS_MS = [500, 2000, 8000, 30000];
 
 let client: LanguageClient | undefined;
 let crashes = 0;
+/// Where the extension is installed: a platform package carries the server
+/// as server/raykit (see scripts/package.mjs).
+let extensionPath = "";
 
-function binary(): string {
-  const configured = vscode.workspace.getConfiguration("raykit").get<string>("path", "");
-  return configured.trim() || "raykit";
+/// The raykit binary and where it came from: `raykit.path` when set, else
+/// the one packaged with the extension, else `raykit` on PATH.
+function binary(): { command: string; source: string } {
+  const configured = vscode.workspace.getConfiguration("raykit").get<string>("path", "").trim();
+  if (configured) {
+    return { command: configured, source: "the raykit.path setting" };
+  }
+  const bundled = path.join(extensionPath, "server", process.platform === "win32" ? "raykit.exe" : "raykit");
+  if (extensionPath && existsSync(bundled)) {
+    return { command: bundled, source: "the binary packaged with the extension" };
+  }
+  return { command: "raykit", source: "PATH" };
 }
 
 function versionOf(command: string): Promise<number[]> {
@@ -47,13 +60,14 @@ function olderThan(version: number[], minimum: number[]): boolean {
 }
 
 async function start(output: vscode.LogOutputChannel): Promise<void> {
-  const command = binary();
+  const { command, source } = binary();
+  output.info(`raykit: using ${command} (${source})`);
   let version: number[];
   try {
     version = await versionOf(command);
   } catch {
     void vscode.window.showErrorMessage(
-      `Raykit: \`${command}\` was not found. Install raykit or set "raykit.path".`,
+      `Raykit: \`${command}\` was not found. Install raykit (\`pip install raykit\` from the wheel, or \`cargo install --path crates/raykit-cli --locked\`), or set "raykit.path" to it.`,
     );
     return;
   }
@@ -113,7 +127,7 @@ async function renderToPng(output: vscode.LogOutputChannel): Promise<void> {
   }
   await document.save();
   execFile(
-    binary(),
+    binary().command,
     ["render", document.uri.fsPath, "-o", target.fsPath],
     { cwd: path.dirname(document.uri.fsPath) },
     (error, _stdout, stderr) => {
@@ -128,6 +142,7 @@ async function renderToPng(output: vscode.LogOutputChannel): Promise<void> {
 }
 
 export async function activate(context: vscode.ExtensionContext): Promise<void> {
+  extensionPath = context.extensionPath;
   const output = vscode.window.createOutputChannel("Raykit", { log: true });
   const preview = new Preview(() => client);
   context.subscriptions.push(

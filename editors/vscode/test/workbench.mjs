@@ -3,7 +3,9 @@
 // error squiggle, the hover on `fov`, the colour swatches and the preview
 // panel's image, and saves a screenshot.
 //
-//   CODE_SERVER=... RAYKIT_BIN=... [VSIX=...] node test/workbench.mjs out/screenshot.png
+//   CODE_SERVER=... [VSIX=...] node test/workbench.mjs out/screenshot.png
+// The extension is to find raykit itself: packaged with it (a platform
+// .vsix) or on PATH.
 import { spawn, execFileSync } from "node:child_process";
 import { mkdtempSync, mkdirSync, writeFileSync, cpSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -13,7 +15,6 @@ import { chromium } from "playwright-core";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const codeServer = process.env.CODE_SERVER;
-const raykit = process.env.RAYKIT_BIN;
 const screenshot = process.argv[2] ?? path.join(tmpdir(), "raykit-workbench.png");
 const port = 18000 + (process.pid % 1000);
 
@@ -26,7 +27,6 @@ cpSync(path.join(here, "workbench"), workspace, { recursive: true });
 writeFileSync(
   path.join(userData, "User", "settings.json"),
   JSON.stringify({
-    "raykit.path": raykit,
     "workbench.startupEditor": "none",
     "security.workspace.trust.enabled": false,
     "telemetry.telemetryLevel": "off",
