@@ -125,3 +125,56 @@ fn only_the_settings_layer_reads_raykit_toml() {
         assert!(found.is_empty(), "{found:#?}");
     }
 }
+
+fn readme() -> String {
+    std::fs::read_to_string(Path::new(CRATES).join("../README.md")).unwrap()
+}
+
+#[test]
+fn the_readme_is_the_users_page_in_at_most_350_lines() {
+    let lines = readme().lines().count();
+    assert!(
+        lines <= 350,
+        "README.md has {lines} lines; figures and history go to BENCHMARKS.md"
+    );
+}
+
+#[test]
+fn the_readme_documents_every_raykit_toml_key() {
+    let readme = readme();
+    // Every key the schema accepts (raykit-config denies unknown ones).
+    let keys = [
+        "[preprocessor] include-dirs",
+        "[preprocessor] defines",
+        "[lint] select",
+        "[lint] ignore",
+        "[lint.severity]",
+        "[lint.per-path-ignores]",
+        "[format] use-tabs",
+        "[format] indent-width",
+        "[limits] include-depth",
+        "[limits] expansion-tokens",
+        "[limits] file-size",
+        "[limits] nesting-depth",
+        "[limits] max-pixels",
+        "[limits] render-time",
+    ];
+    for key in keys {
+        assert!(
+            readme.contains(&format!("`{key}`")),
+            "README.md does not document {key}"
+        );
+    }
+    let schema = std::fs::read_to_string(crate_dir("raykit-config").join("src/lib.rs")).unwrap();
+    for key in keys {
+        let name = key
+            .rsplit([' ', '.', '[', ']'])
+            .find(|p| !p.is_empty())
+            .unwrap();
+        let field = name.replace('-', "_");
+        assert!(
+            schema.contains(&format!("pub {field}:")),
+            "{key} is not in raykit-config's schema"
+        );
+    }
+}

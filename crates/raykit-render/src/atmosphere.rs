@@ -20,6 +20,10 @@ const NEGLIGIBLE: f64 = 1e-5;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Atmosphere {
     effects: Vec<EffectKind>,
+    /// rayshade 4.0 tests a ray's slope against the fog deck with C's
+    /// integer `abs`, which truncates every slope but a vertical one to 0:
+    /// drawn as the program draws it, only vertical rays are fogged.
+    fogdeck_truncates_slope: bool,
 }
 
 impl Atmosphere {
@@ -31,7 +35,10 @@ impl Atmosphere {
             .rev()
             .map(|e| e.kind)
             .collect();
-        Atmosphere { effects }
+        Atmosphere {
+            effects,
+            fogdeck_truncates_slope: scene.defaults().fogdeck_truncates_slope,
+        }
     }
 
     /// `color` as seen through the air along `ray` (unit direction) from
@@ -63,7 +70,12 @@ impl Atmosphere {
                 } => {
                     // The fog lies beyond where the ray crosses the deck's
                     // plane, thicker where the chaos there is.
-                    if ray.direction.z.abs() < NEGLIGIBLE {
+                    let slope = if self.fogdeck_truncates_slope {
+                        ray.direction.z.trunc()
+                    } else {
+                        ray.direction.z
+                    };
+                    if slope.abs() < NEGLIGIBLE {
                         continue;
                     }
                     let crossing = (altitude - ray.origin.z) / ray.direction.z;
@@ -155,6 +167,7 @@ mod tests {
                 color: DVec3::ONE,
                 thinness: DVec3::splat(10.0),
             }],
+            fogdeck_truncates_slope: false,
         };
         let r = ray([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
         let half = fog.apply(&r, 10.0, DVec3::ZERO);
@@ -173,6 +186,7 @@ mod tests {
                     zero: 0.0,
                     scale: 1.0,
                 }],
+                fogdeck_truncates_slope: false,
             };
             atmosphere.apply(&r, distance, DVec3::ZERO).x
         };
@@ -191,9 +205,8 @@ mod tests {
         assert!((mist_density(&r, 5.0, 0.0, 1.0) - expected).abs() < 1e-12);
     }
 
-    #[test]
-    fn fogdeck_fogs_only_beyond_the_deck() {
-        let deck = Atmosphere {
+    fn deck(fogdeck_truncates_slope: bool) -> Atmosphere {
+        Atmosphere {
             effects: vec![EffectKind::Fogdeck {
                 altitude: 1.0,
                 offset: 1.0,
@@ -203,14 +216,34 @@ mod tests {
                 color: DVec3::ONE,
                 thinness: DVec3::splat(2.0),
             }],
-        };
-        let down = ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]);
-        // Above the deck nothing; 2 below it, half.
-        assert_eq!(deck.apply(&down, 3.0, DVec3::ZERO), DVec3::ZERO);
-        let below = deck.apply(&down, 6.0, DVec3::ZERO);
-        assert!((below - DVec3::splat(0.5)).length() < 1e-9, "{below}");
-        let level = ray([0.0, 0.0, 5.0], [1.0, 0.0, 0.0]);
-        assert_eq!(deck.apply(&level, FAR_AWAY, DVec3::ZERO), DVec3::ZERO);
+            fogdeck_truncates_slope,
+        }
+    }
+
+    #[test]
+    fn fogdeck_fogs_only_beyond_the_deck() {
+        for truncated in [false, true] {
+            let deck = deck(truncated);
+            let down = ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]);
+            // Above the deck nothing; 2 below it, half.
+            assert_eq!(deck.apply(&down, 3.0, DVec3::ZERO), DVec3::ZERO);
+            let below = deck.apply(&down, 6.0, DVec3::ZERO);
+            assert!((below - DVec3::splat(0.5)).length() < 1e-9, "{below}");
+            let level = ray([0.0, 0.0, 5.0], [1.0, 0.0, 0.0]);
+            assert_eq!(deck.apply(&level, FAR_AWAY, DVec3::ZERO), DVec3::ZERO);
+        }
+    }
+
+    #[test]
+    fn the_programs_fogdeck_fogs_only_vertical_rays() {
+        // A steep ray that is not vertical: fogged as meant, not by the
+        // program, whose integer abs makes its slope 0.
+        let steep = ray([0.0, 0.0, 5.0], [0.1, 0.0, -1.0]);
+        assert_ne!(deck(false).apply(&steep, 8.0, DVec3::ZERO), DVec3::ZERO);
+        assert_eq!(deck(true).apply(&steep, 8.0, DVec3::ZERO), DVec3::ZERO);
+        // The scene's convention picks which: the program's by default.
+        let program = crate::tests::scene("atmosphere fogdeck 1 1 1 1 1 0 4 1 1 1 2 2 2");
+        assert!(Atmosphere::from_scene(&program).fogdeck_truncates_slope);
     }
 
     #[test]

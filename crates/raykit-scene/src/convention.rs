@@ -18,6 +18,7 @@
 //! | spot without angles | both angles 180° | both 0°, which lights only the axis |
 //! | unset surface components | all zero, index = the atmosphere's | body 1 1 1, specpow 15, extinct 1, translucent specpow 15, index 1 |
 //! | `atmosphere N` | N as written | N truncated to an integer |
+//! | `fogdeck` | fog beyond where a ray crosses the deck | tests the ray's slope with C's integer `abs`, so only vertical rays get fog |
 //!
 //! Values both agree on: look point (0, 0, 0), up (0, 0, 1), hfov 45,
 //! screen 512 x 512, aperture 0, focal distance |eyep - lookp|, no eye
@@ -90,6 +91,9 @@ pub struct Defaults {
     pub unset_index_is_atmosphere: bool,
     /// The surface of an object that has none.
     pub default_surface: SurfaceAttributes,
+    /// Whether `fogdeck` tests a ray's slope truncated to an integer, as
+    /// the program's `abs` does: then only a vertical ray is fogged.
+    pub fogdeck_truncates_slope: bool,
 }
 
 const RAYSHADE4_DEFAULT_SURFACE: SurfaceAttributes = SurfaceAttributes {
@@ -153,6 +157,7 @@ impl Defaults {
         },
         unset_index_is_atmosphere: true,
         default_surface: RAYSHADE4_DEFAULT_SURFACE,
+        fogdeck_truncates_slope: false,
     };
 
     pub const RAYSHADE4: Defaults = Defaults {
@@ -170,6 +175,7 @@ impl Defaults {
             ..Defaults::GUIDE.unset_surface
         },
         unset_index_is_atmosphere: false,
+        fogdeck_truncates_slope: true,
         ..Defaults::GUIDE
     };
 
