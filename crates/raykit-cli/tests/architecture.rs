@@ -178,3 +178,24 @@ fn the_readme_documents_every_raykit_toml_key() {
         );
     }
 }
+
+#[test]
+fn the_server_is_split_by_feature_and_converts_positions_in_one_place() {
+    for (path, text) in sources("raykit-lsp") {
+        let lines = text.lines().count();
+        assert!(
+            lines <= 700,
+            "{} has {lines} lines (at most 700)",
+            path.display()
+        );
+        if path.file_name().is_some_and(|f| f != "convert.rs") {
+            for word in ["LineIndex", "LineCol"] {
+                assert!(
+                    !text.contains(word),
+                    "{} converts positions ({word}): convert.rs does",
+                    path.display()
+                );
+            }
+        }
+    }
+}

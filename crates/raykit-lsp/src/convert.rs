@@ -3,7 +3,7 @@
 
 use raykit_analysis::Analysis;
 use raykit_diagnostics::{Diagnostic, Severity};
-use raykit_span::{Encoding, FileId, LineCol, SourceFile, Span};
+use raykit_span::{Encoding, FileId, LineCol, LineIndex, SourceFile, Span};
 use tower_lsp_server::ls_types as lsp;
 
 /// The URI scheme of links to a rule's explanation: `raykit-rule:no-light`.
@@ -20,6 +20,21 @@ pub fn offset(file: &SourceFile, position: lsp::Position, encoding: Encoding) ->
         col: position.character,
     };
     file.lines().offset(&file.text, at, encoding)
+}
+
+/// The byte offsets of `range` in `text`, in order even when the client
+/// sent its ends the wrong way round.
+pub fn text_range(text: &str, range: lsp::Range, encoding: Encoding) -> (usize, usize) {
+    let lines = LineIndex::new(text);
+    let offset = |position: lsp::Position| {
+        let at = LineCol {
+            line: position.line,
+            col: position.character,
+        };
+        lines.offset(text, at, encoding) as usize
+    };
+    let (start, end) = (offset(range.start), offset(range.end));
+    (start.min(end), start.max(end))
 }
 
 pub fn range(file: &SourceFile, span: Span, encoding: Encoding) -> lsp::Range {
