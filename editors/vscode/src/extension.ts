@@ -148,6 +148,8 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
   context.subscriptions.push(
     output,
     vscode.commands.registerCommand("raykit.showPreview", () => preview.show(context)),
+    vscode.commands.registerCommand("raykit.togglePreviewPin", () => preview.togglePin()),
+    vscode.workspace.onDidCloseTextDocument((document) => preview.forget(document)),
     // Diagnostics link to `raykit-rule:NAME`; the server explains the rule.
     vscode.workspace.registerTextDocumentContentProvider("raykit-rule", {
       provideTextDocumentContent: (uri) =>
@@ -155,7 +157,7 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
     }),
     vscode.commands.registerCommand("raykit.renderToPng", () => renderToPng(output)),
     vscode.workspace.onDidChangeTextDocument((event) => {
-      if (event.document === vscode.window.activeTextEditor?.document) {
+      if (event.document.languageId === "rayshade") {
         preview.schedule();
       }
     }),

@@ -114,17 +114,25 @@ try {
   await page.keyboard.press("End");
   // The panel lists the short sphere's error until the scene is fixed.
   await page.keyboard.type(" 0");
-  let image = null;
-  for (let attempt = 0; attempt < 120 && !image; attempt++) {
-    for (const frame of page.frames()) {
-      const found = await frame.$("img#preview").catch(() => null);
-      if (found) {
-        image = found;
+  // The preview's picture, once it is that of the document named `name`.
+  async function pictureOf(name) {
+    for (let attempt = 0; attempt < 120; attempt++) {
+      for (const frame of page.frames()) {
+        const found = await frame.$("img#preview").catch(() => null);
+        const document = found && (await found.getAttribute("data-document").catch(() => null));
+        if (document && decodeURIComponent(document).endsWith(name)) {
+          return found;
+        }
       }
+      await page.waitForTimeout(500);
     }
-    if (!image) await page.waitForTimeout(500);
+    return null;
   }
-  check("the preview panel shows an image", image !== null);
+  check("the preview panel shows an image", (await pictureOf("scene.ray")) !== null);
+  // Another scene: the panel follows the active editor with that scene's
+  // own picture, not the last one's.
+  await page.locator(".explorer-folders-view .monaco-list-row", { hasText: "other.ray" }).first().click();
+  check("the preview follows the active editor to its own picture", (await pictureOf("other.ray")) !== null);
   await page.waitForTimeout(500);
   await page.screenshot({ path: screenshot });
   console.log(`screenshot: ${screenshot}`);
