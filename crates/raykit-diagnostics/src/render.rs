@@ -19,12 +19,19 @@ const ELISION: &str = "…";
 const MAX_MESSAGE: usize = 1000;
 
 /// Which text ariadne is shown for a file: the whole of it, or this
-/// diagnostic's excerpt with long lines clipped.
+/// diagnostic's excerpt with long lines clipped; and in which snippet.
+/// ariadne puts all labels of one source under one header, so a label on
+/// another line than the finding's gets a snippet (and a header naming
+/// its line) of its own by being shown as another source of the same text.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 enum SourceKey {
-    Whole(FileId),
-    Excerpt(FileId),
+    Whole(FileId, Snippet),
+    Excerpt(FileId, Snippet),
 }
+
+/// 0 is the finding's own snippet; a related label on another line has
+/// its index in the labels plus one.
+type Snippet = usize;
 
 /// Renders diagnostics for the terminal. Keeps the ariadne view of each file
 /// it has shown, so rendering many diagnostics of one large file splits its
@@ -56,7 +63,8 @@ impl<'db> Renderer<'db> {
         let spans: Vec<Span> = std::iter::once(diagnostic.span)
             .chain(diagnostic.related.iter().map(|label| label.span))
             .collect();
-        let places = self.place_spans(&spans);
+        let mut places = self.place_spans(&spans);
+        self.separate_other_lines(&spans, &mut places);
         let primary = places[0].clone();
         let mut report = Report::build(kind, primary.clone())
             .with_config(
@@ -76,7 +84,11 @@ impl<'db> Renderer<'db> {
             label = label.with_color(Color::Red);
         }
         report = report.with_label(label);
-        for (related, place) in diagnostic.related.iter().zip(&places[1..]) {
+        // ariadne starts a new snippet whenever the source changes from one
+        // label to the next: the labels of the finding's own snippet first.
+        let mut related: Vec<_> = diagnostic.related.iter().zip(&places[1..]).collect();
+        related.sort_by_key(|(_, place)| place.0 != places[0].0);
+        for (related, place) in related {
             let mut label =
                 AriadneLabel::new(place.clone()).with_message(clip_message(&related.message));
             if self.color {
@@ -124,12 +136,30 @@ impl<'db> Renderer<'db> {
                             .or_insert_with(|| Source::from(excerpt.text.clone()));
                         let range =
                             excerpt.map(span.start as usize)..excerpt.map(span.end as usize);
-                        (SourceKey::Excerpt(span.file), range)
+                        (SourceKey::Excerpt(span.file, 0), range)
                     }
-                    None => (SourceKey::Whole(span.file), span.range()),
+                    None => (SourceKey::Whole(span.file, 0), span.range()),
                 }
             })
             .collect()
+    }
+
+    /// Gives each related label on another line of the finding's file a
+    /// snippet of its own.
+    fn separate_other_lines(&self, spans: &[Span], places: &mut [(SourceKey, Range<usize>)]) {
+        let line = |span: &Span| {
+            ((span.file.0 as usize) < self.db.len())
+                .then(|| self.db.get(span.file).line_col(span.start).line)
+        };
+        let primary_line = line(&spans[0]);
+        for (index, (span, (key, _))) in spans.iter().zip(places.iter_mut()).enumerate().skip(1) {
+            if span.file == spans[0].file && line(span) != primary_line {
+                *key = match *key {
+                    SourceKey::Whole(file, _) => SourceKey::Whole(file, index),
+                    SourceKey::Excerpt(file, _) => SourceKey::Excerpt(file, index),
+                };
+            }
+        }
     }
 
     /// ariadne counts a header's column in the text it is shown, which for
@@ -144,7 +174,7 @@ impl<'db> Renderer<'db> {
     ) {
         let mut done: Vec<FileId> = Vec::new();
         for (span, (key, range)) in spans.iter().zip(places) {
-            if !matches!(key, SourceKey::Excerpt(_)) || done.contains(&span.file) {
+            if !matches!(key, SourceKey::Excerpt(..)) || done.contains(&span.file) {
                 continue;
             }
             done.push(span.file);
@@ -400,13 +430,13 @@ impl Cache<SourceKey> for Renderer<'_> {
 
     fn fetch(&mut self, key: &SourceKey) -> Result<&Source<String>, impl fmt::Debug> {
         match *key {
-            SourceKey::Whole(file) => self.whole(file).ok_or(file),
-            SourceKey::Excerpt(file) => self.excerpts.get(&file).ok_or(file),
+            SourceKey::Whole(file, _) => self.whole(file).ok_or(file),
+            SourceKey::Excerpt(file, _) => self.excerpts.get(&file).ok_or(file),
         }
     }
 
     fn display<'a>(&self, key: &'a SourceKey) -> Option<impl fmt::Display + 'a> {
-        let (SourceKey::Whole(file) | SourceKey::Excerpt(file)) = *key;
+        let (SourceKey::Whole(file, _) | SourceKey::Excerpt(file, _)) = *key;
         ((file.0 as usize) < self.db.len()).then(|| clip_message(&self.db.get(file).name))
     }
 }
@@ -439,6 +469,25 @@ mod tests {
         assert!(text.contains("scene.ray:2:1"), "{text}");
         assert!(text.contains("`sphere` takes 4 numbers, found 3"), "{text}");
         assert!(text.contains("a sphere is"), "{text}");
+    }
+
+    #[test]
+    fn a_related_label_on_another_line_gets_its_own_header() {
+        let mut db = SourceDb::new();
+        let text = "eyep 0 0 0\nlookp 0 0 0\nsphere 1 0 0 0\n";
+        let file = db.add(SourceFile::from_text("scene.ray", None, text));
+        let diagnostic = Diagnostic::error("coincident", Span::new(file, 11, 22), "both (0 0 0)")
+            .with_related(Span::new(file, 0, 10), "the eye is here")
+            .with_related(Span::new(file, 11, 16), "on the same line");
+        let shown = render(&db, &diagnostic, false);
+        // The finding's header, then one naming line 1 for the eye; the
+        // label on the finding's own line stays in its snippet.
+        let headers: Vec<&str> = shown.lines().filter(|l| l.contains("─[ ")).collect();
+        assert_eq!(headers.len(), 2, "{shown}");
+        assert!(headers[0].contains("scene.ray:2:1"), "{shown}");
+        assert!(headers[1].contains("scene.ray:1:1"), "{shown}");
+        let eye = shown.find("the eye is here").unwrap();
+        assert!(shown.find("scene.ray:1:1").unwrap() < eye, "{shown}");
     }
 
     /// A scene with one long line: `head`, `filler` bytes of spaces, then
