@@ -165,7 +165,7 @@ impl<'a> SegmentReader<'a> {
         let (db, root) = (self.db, self.root);
         let start = *self.splits.get(index.checked_sub(1)?)?;
         let end = *self.splits.get(index)?;
-        let mut supply = plain_tokens(db, root, start, std::mem::take(&mut self.tokens));
+        let mut supply = plain_tokens(db, root, start, end, std::mem::take(&mut self.tokens));
         supply.fill(1, start);
         let mut reader = Reader::new(db, root);
         reader.kinds = std::mem::take(&mut self.kinds);
@@ -216,15 +216,22 @@ struct PlainTokens<'a, I> {
     released: usize,
     plain: bool,
     ended: bool,
+    /// The segment's end: the token that starts past it is the last taken.
+    /// A segment whose batches would not end there is not read further: a
+    /// scene whose items stand outside every aggregate would otherwise be
+    /// lexed to its end, for nothing.
+    until: u32,
     /// No expansions, no includes: sites are spans.
     preprocessed: Preprocessed,
 }
 
-/// Plain tokens from `from` on, pending in `buffer` (emptied first).
+/// Plain tokens from `from` to the first past `until`, pending in
+/// `buffer` (emptied first).
 fn plain_tokens(
     db: &SourceDb,
     root: FileId,
     from: u32,
+    until: u32,
     mut buffer: Vec<PpToken>,
 ) -> PlainTokens<'_, impl Iterator<Item = SignificantToken> + '_> {
     buffer.clear();
@@ -236,6 +243,7 @@ fn plain_tokens(
         released: 0,
         plain: true,
         ended: false,
+        until,
         preprocessed: Preprocessed {
             root,
             ..Preprocessed::default()
@@ -264,6 +272,9 @@ impl<I: Iterator<Item = SignificantToken>> Supply for PlainTokens<'_, I> {
                 span: Span::new(self.root, token.start, token.end()),
                 expansion: ExpansionId::NONE,
             });
+            if token.start > self.until {
+                self.ended = true;
+            }
         }
     }
 
@@ -282,5 +293,44 @@ impl<I: Iterator<Item = SignificantToken>> Supply for PlainTokens<'_, I> {
 
     fn db(&self) -> &SourceDb {
         self.db
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use raykit_span::SourceFile;
+
+    use super::*;
+
+    #[test]
+    fn a_segment_outside_every_aggregate_is_read_no_further_than_its_end() {
+        // Items at the top level, as the SPD's scenes write them: read as
+        // if inside an aggregate, a `surface` is no item, and no batch ends
+        // at the segment's end. The reading must stop there rather than
+        // read, and hand over, the rest of the file.
+        let mut text = String::new();
+        for i in 0..2_000 {
+            text +=
+                &format!("surface s{i}\n    diffuse .5 .5 .5\npolygon s{i}\n0 0 0 1 0 0 0 1 {i}\n");
+        }
+        let mut db = SourceDb::new();
+        let root = db.add(SourceFile::from_text("top.ray", None, text.as_str()));
+        let reading = Reading {
+            batch: 64,
+            split_files_from: 0,
+            split_unit: 400,
+        };
+        let mut reader = SegmentReader::new(&db, root, reading);
+        let segments = reader.segments();
+        assert!(segments.len() > 100, "{segments:?}");
+        let mut pieces = 0;
+        let read = reader.read(1, &mut |_| pieces += 1);
+        assert!(
+            read.is_none(),
+            "such a segment cannot stand in for reading it in order"
+        );
+        // The items of one segment (about 400 bytes, a few dozen items at
+        // most), not the file's 4,000.
+        assert!(pieces < 50, "{pieces} pieces read for one segment");
     }
 }
