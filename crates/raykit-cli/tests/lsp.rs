@@ -633,8 +633,21 @@ fn preview_renders_the_buffer_and_a_newer_edit_cancels_it() {
         broken["result"]["errors"][0]
             .as_str()
             .unwrap()
-            .contains("4 numbers, found 3"),
+            .starts_with("line 1: `sphere` takes a radius and a centre: 4 numbers, found 3"),
         "{broken}"
+    );
+    // Warnings come with a picture: here, a scene without a light.
+    let unlit = "file:///tmp/raykit-lsp-test/unlit.ray";
+    server.open(unlit, "eyep 0 -8 0\nsphere 1 0 0 0\n");
+    let answer = server.request(
+        "workspace/executeCommand",
+        json!({"command": "raykit.renderPreview", "arguments": [unlit, {"width": 16}]}),
+    );
+    assert!(answer["result"]["png"].is_string(), "{answer}");
+    let warnings = answer["result"]["warnings"].to_string();
+    assert!(
+        warnings.contains("line 2: this scene has objects but no light source"),
+        "{warnings}"
     );
     server.stop();
 }

@@ -1,25 +1,36 @@
-// The preview panel: a thumbnail of a scene, re-rendered by the server as
-// the user types. Each document has its own picture: the panel follows the
-// active editor, or stays on one document when pinned. A document's last
-// good picture stays up while a render runs or when the scene has errors,
-// which are listed under it.
+// The preview panel: a picture of a scene, re-rendered by the server as the
+// user types, at the panel's width times the screen's pixel ratio. Each
+// edit gets a quick coarse pass first, then the full preview. Each document
+// has its own picture: the panel follows the active editor, or stays on one
+// document when pinned. A document's last good picture stays up while a
+// render runs or when the scene has errors, which are listed under it with
+// its warnings.
+import * as crypto from "node:crypto";
 import * as path from "node:path";
 import * as vscode from "vscode";
 import { LanguageClient } from "vscode-languageclient/node";
 
-const DEBOUNCE_MS = 300;
+/// The pause after a keystroke before the picture is rendered anew.
+const DEBOUNCE_MS = 60;
+/// The coarse pass's share of the full width.
+const COARSE = 4;
 
 interface PreviewAnswer {
   png: string | null;
   width?: number;
   height?: number;
   errors?: string[];
+  warnings?: string[];
 }
 
 /// What the panel shows of one document.
 interface Picture {
   png?: string;
+  /// The document version the picture shows, and which pass drew it.
+  version?: number;
+  pass?: "coarse" | "full";
   errors: string[];
+  warnings: string[];
 }
 
 export class Preview {
@@ -31,6 +42,8 @@ export class Preview {
   private pinned: vscode.Uri | undefined;
   /// The document the panel shows now.
   private shown: vscode.Uri | undefined;
+  /// The panel's width in device pixels, as its page reports it.
+  private pixels = 256;
 
   constructor(private readonly client: () => LanguageClient | undefined) {}
 
@@ -38,12 +51,29 @@ export class Preview {
     if (this.panel) {
       this.panel.reveal(vscode.ViewColumn.Beside, true);
     } else {
-      this.panel = vscode.window.createWebviewPanel("raykitPreview", "Raykit Preview", {
-        viewColumn: vscode.ViewColumn.Beside,
-        preserveFocus: true,
-      });
+      this.panel = vscode.window.createWebviewPanel(
+        "raykitPreview",
+        "Raykit Preview",
+        { viewColumn: vscode.ViewColumn.Beside, preserveFocus: true },
+        { enableScripts: true, retainContextWhenHidden: true },
+      );
+      this.panel.webview.html = page(crypto.randomBytes(16).toString("base64"));
+      this.panel.webview.onDidReceiveMessage(
+        (message: { width?: number }) => {
+          const width = Math.round(Math.min(Math.max(message.width ?? 256, 16), 4096));
+          // The page is (re)loaded: what it was sent before may be lost.
+          this.draw("");
+          if (width !== this.pixels) {
+            this.pixels = width;
+            this.schedule(0);
+          }
+        },
+        null,
+        context.subscriptions,
+      );
       this.panel.onDidDispose(() => (this.panel = undefined), null, context.subscriptions);
     }
+    this.shown = undefined;
     this.schedule(0);
   }
 
@@ -87,6 +117,7 @@ export class Preview {
     return vscode.workspace.textDocuments.find((d) => d.uri.toString() === wanted?.toString());
   }
 
+  /// A coarse pass, then the full preview; a newer edit stops both.
   private async render(): Promise<void> {
     const client = this.client();
     const document = this.target();
@@ -94,27 +125,43 @@ export class Preview {
       return;
     }
     const key = document.uri.toString();
+    const version = document.version;
     const generation = ++this.generation;
     this.shown = document.uri;
-    this.draw("rendering…");
-    const picture = this.pictures.get(key) ?? { errors: [] };
-    try {
-      const answer: PreviewAnswer = await client.sendRequest("workspace/executeCommand", {
-        command: "raykit.renderPreview",
-        arguments: [key, { width: 256 }],
-      });
-      picture.png = answer.png ?? picture.png;
-      picture.errors = answer.errors ?? [];
-    } catch (error) {
-      // A newer edit cancelled this render; its own render follows.
+    for (const [pass, width] of [
+      ["coarse", Math.max(16, Math.round(this.pixels / COARSE))],
+      ["full", this.pixels],
+    ] as const) {
+      const picture = this.pictures.get(key) ?? { errors: [], warnings: [] };
+      try {
+        const answer: PreviewAnswer = await client.sendRequest("workspace/executeCommand", {
+          command: "raykit.renderPreview",
+          arguments: [key, { width }],
+        });
+        if (answer.png) {
+          picture.png = answer.png;
+          picture.version = version;
+          picture.pass = pass;
+        }
+        picture.errors = answer.errors ?? [];
+        picture.warnings = answer.warnings ?? [];
+      } catch (error) {
+        // A newer edit cancelled this render; its own render follows.
+        if (generation !== this.generation) {
+          return;
+        }
+        picture.errors = [String(error)];
+      }
+      this.pictures.set(key, picture);
       if (generation !== this.generation) {
         return;
       }
-      picture.errors = [String(error)];
-    }
-    this.pictures.set(key, picture);
-    if (generation === this.generation && this.shown?.toString() === key) {
-      this.draw("");
+      if (this.shown?.toString() === key) {
+        this.draw(pass === "coarse" ? "rendering…" : "");
+      }
+      if (picture.errors.length > 0) {
+        return;
+      }
     }
   }
 
@@ -123,19 +170,61 @@ export class Preview {
       return;
     }
     const key = this.shown.toString();
-    const picture = this.pictures.get(key) ?? { errors: [] };
+    const picture = this.pictures.get(key) ?? { errors: [], warnings: [] };
     const name = path.basename(this.shown.fsPath);
     this.panel.title = `Raykit Preview: ${name}${this.pinned ? " (pinned)" : ""}`;
-    const escape = (text: string) =>
-      text.replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;").replace(/"/g, "&quot;");
-    const image = picture.png
-      ? `<img id="preview" alt="preview of ${escape(name)}" data-document="${escape(key)}" src="data:image/png;base64,${picture.png}">`
-      : `<p>No picture of ${escape(name)} yet.</p>`;
-    const problems = picture.errors.map((e) => `<li>${escape(e)}</li>`).join("");
-    this.panel.webview.html = `<!DOCTYPE html>
-<html><head><meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="default-src 'none'; img-src data:; style-src 'unsafe-inline';">
-<style>img { image-rendering: pixelated; width: 100%; max-width: 512px; } .errors { color: var(--vscode-errorForeground); }</style>
-</head><body>${image}<ul class="errors">${problems}</ul><p>${escape(status)}</p></body></html>`;
+    void this.panel.webview.postMessage({ document: key, name, status, ...picture });
   }
+}
+
+/// The panel's page: it reports its width in device pixels, and shows each
+/// picture it is sent at its own size in CSS pixels, sharp on any screen.
+function page(nonce: string): string {
+  return `<!DOCTYPE html>
+<html><head><meta charset="utf-8">
+<meta http-equiv="Content-Security-Policy" content="default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src 'nonce-${nonce}';">
+<style>img { max-width: 100%; } .errors { color: var(--vscode-errorForeground); } .warnings { color: var(--vscode-editorWarning-foreground); }</style>
+</head><body>
+<div id="picture"><p>No picture yet.</p></div>
+<ul class="errors" id="errors"></ul><ul class="warnings" id="warnings"></ul><p id="status"></p>
+<script nonce="${nonce}">
+const vscode = acquireVsCodeApi();
+const report = () => vscode.postMessage({ width: document.body.clientWidth * window.devicePixelRatio });
+window.addEventListener("resize", report);
+report();
+const list = (id, items) => {
+  const element = document.getElementById(id);
+  element.replaceChildren(...(items ?? []).map((text) => {
+    const item = document.createElement("li");
+    item.textContent = text;
+    return item;
+  }));
+};
+window.addEventListener("message", (event) => {
+  const shown = event.data;
+  const picture = document.getElementById("picture");
+  if (shown.png) {
+    let image = document.getElementById("preview");
+    if (!image) {
+      image = document.createElement("img");
+      image.id = "preview";
+      picture.replaceChildren(image);
+    }
+    image.alt = "preview of " + shown.name;
+    image.dataset.document = shown.document;
+    image.dataset.version = String(shown.version);
+    image.dataset.pass = shown.pass;
+    image.onload = () => { image.style.width = (image.naturalWidth / window.devicePixelRatio) + "px"; };
+    image.src = "data:image/png;base64," + shown.png;
+  } else {
+    const note = document.createElement("p");
+    note.textContent = "No picture of " + shown.name + " yet.";
+    picture.replaceChildren(note);
+  }
+  list("errors", shown.errors);
+  list("warnings", shown.warnings);
+  document.getElementById("status").textContent = shown.status;
+});
+</script>
+</body></html>`;
 }

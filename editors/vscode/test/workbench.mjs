@@ -7,7 +7,7 @@
 // The extension is to find raykit itself: packaged with it (a platform
 // .vsix) or on PATH.
 import { spawn, execFileSync } from "node:child_process";
-import { mkdtempSync, mkdirSync, writeFileSync, cpSync } from "node:fs";
+import { mkdtempSync, mkdirSync, writeFileSync, cpSync, readdirSync } from "node:fs";
 import { tmpdir } from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
@@ -24,9 +24,21 @@ const userData = path.join(root, "user");
 const workspace = path.join(root, "workspace");
 mkdirSync(path.join(userData, "User"), { recursive: true });
 cpSync(path.join(here, "workbench"), workspace, { recursive: true });
+// RAYKIT_MEASURE_PREVIEW also times the preview on every rayshade example,
+// copied into the workspace (with the test card as IMAGEFILE).
+const shared = path.join(here, "..", "..", "..", "..", "shared");
+const examples = path.join(shared, "scenes", "rayshade4-examples");
+const measured = process.env.RAYKIT_MEASURE_PREVIEW
+  ? readdirSync(examples).filter((n) => n.endsWith(".ray") && !n.endsWith(".def.ray")).sort()
+  : [];
+if (measured.length > 0) {
+  cpSync(examples, path.join(workspace, "examples"), { recursive: true });
+  cpSync(path.join(shared, "reference", "renders", "assets", "testcard.img"), path.join(workspace, "testcard.img"));
+}
 writeFileSync(
   path.join(userData, "User", "settings.json"),
   JSON.stringify({
+    "raykit.defines": [`IMAGEFILE=${path.join(workspace, "testcard.img")}`],
     "workbench.startupEditor": "none",
     "security.workspace.trust.enabled": false,
     "telemetry.telemetryLevel": "off",
@@ -114,6 +126,40 @@ try {
   await page.keyboard.press("End");
   // The panel lists the short sphere's error until the scene is fixed.
   await page.keyboard.type(" 0");
+  // Keystroke to full picture of the edited text, for BENCHMARKS.md: the
+  // picture's `data-version` names the document version it shows.
+  async function measurePreviewLatency(label = "scene.ray") {
+    const version = async () => {
+      for (const frame of page.frames()) {
+        const found = await frame.$("img#preview").catch(() => null);
+        if (found) {
+          return {
+            version: Number(await found.getAttribute("data-version")),
+            pass: await found.getAttribute("data-pass"),
+          };
+        }
+      }
+      return { version: 0, pass: null };
+    };
+    const times = [];
+    for (let edit = 0; edit < 12; edit++) {
+      const before = (await version()).version;
+      const start = Date.now();
+      await page.keyboard.type(edit % 2 ? "1" : "0");
+      await page.keyboard.press("Backspace");
+      for (;;) {
+        const now = await version();
+        if (now.version > before + 1 && now.pass === "full") break;
+        if (Date.now() - start > 10000) throw new Error("no new picture within 10 s");
+        await page.waitForTimeout(5);
+      }
+      times.push(Date.now() - start);
+      await page.waitForTimeout(300);
+    }
+    times.sort((a, b) => a - b);
+    console.log(`preview latency of ${label} over ${times.length} edits: median ${times[times.length >> 1]} ms, max ${times[times.length - 1]} ms`);
+  }
+
   // The preview's picture, once it is that of the document named `name`.
   async function pictureOf(name) {
     for (let attempt = 0; attempt < 120; attempt++) {
@@ -129,6 +175,19 @@ try {
     return null;
   }
   check("the preview panel shows an image", (await pictureOf("scene.ray")) !== null);
+  if (process.env.RAYKIT_MEASURE_PREVIEW) {
+    await measurePreviewLatency();
+    for (const name of measured) {
+      await page.keyboard.press("Control+P");
+      await page.keyboard.type(`examples/${name}`);
+      await page.waitForTimeout(500);
+      await page.keyboard.press("Enter");
+      await pictureOf(name);
+      await page.locator(".editor-instance .view-line").first().click();
+      await page.keyboard.press("Control+End");
+      await measurePreviewLatency(name);
+    }
+  }
   // Another scene: the panel follows the active editor with that scene's
   // own picture, not the last one's.
   await page.locator(".explorer-folders-view .monaco-list-row", { hasText: "other.ray" }).first().click();

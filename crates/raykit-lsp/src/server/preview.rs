@@ -95,14 +95,10 @@ fn preview(
     cancel: raykit_render::CancelToken,
 ) -> std::result::Result<serde_json::Value, raykit_render::RenderError> {
     use base64::Engine as _;
-    let errors: Vec<String> = analysed
-        .findings
-        .iter()
-        .filter(|finding| finding.is_error())
-        .map(|finding| finding.message.clone())
-        .collect();
+    let errors = listed(analysed, raykit_diagnostics::Severity::Error);
+    let warnings = listed(analysed, raykit_diagnostics::Severity::Warning);
     if !errors.is_empty() {
-        return Ok(serde_json::json!({ "png": null, "errors": errors }));
+        return Ok(serde_json::json!({ "png": null, "errors": errors, "warnings": warnings }));
     }
     let scene = &analysed.scene.scene;
     let [screen_x, screen_y] = scene.render.screen.value.map(|v| v.max(1) as u32);
@@ -135,5 +131,25 @@ fn preview(
         "png": base64::engine::general_purpose::STANDARD.encode(png),
         "width": rendered.image.width,
         "height": rendered.image.height,
+        "warnings": warnings,
     }))
+}
+
+/// The findings of `severity` as the preview lists them under its picture:
+/// `line N: message`, the file named when it is not the document itself.
+fn listed(analysed: &Analysed, severity: raykit_diagnostics::Severity) -> Vec<String> {
+    analysed
+        .findings
+        .iter()
+        .filter(|finding| finding.severity == severity)
+        .map(|finding| {
+            let file = analysed.db.get(finding.span.file);
+            let line = file.line_col(finding.span.start).line + 1;
+            if finding.span.file == analysed.root {
+                format!("line {line}: {}", finding.message)
+            } else {
+                format!("{}:{line}: {}", file.name, finding.message)
+            }
+        })
+        .collect()
 }
