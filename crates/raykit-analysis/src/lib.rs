@@ -2,7 +2,28 @@
 //! CLI and the language server both stand on [`analyze`]; neither runs the
 //! stages itself.
 
+#[cfg(feature = "read-ahead")]
 mod read_ahead;
+
+/// Without the `read-ahead` feature a large check reads on one thread.
+#[cfg(not(feature = "read-ahead"))]
+mod read_ahead {
+    use std::cell::RefCell;
+
+    use raykit_parser::{NothingAhead, ReadAhead, Reading};
+    use raykit_scene::SceneBuilder;
+    use raykit_span::{FileId, SourceDb};
+
+    pub(crate) fn with_second_thread<R>(
+        _db: &SourceDb,
+        _root: FileId,
+        _reading: &Reading,
+        _builder: &RefCell<SceneBuilder>,
+        read: impl FnOnce(&mut dyn ReadAhead) -> R,
+    ) -> R {
+        read(&mut NothingAhead)
+    }
+}
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};

@@ -28,6 +28,7 @@ pub fn file_size_limit(limit: u64) -> String {
 /// From this size on a scene file is mapped rather than read: the size
 /// from which raykit-parser cuts a root file into segments that a check
 /// reads on two threads (`raykit_parser::Reading::DEFAULT`).
+#[cfg(all(unix, feature = "mapped-files"))]
 const MAP_FROM_BYTES: u64 = 1 << 20;
 
 /// Reads the scene at `path`, refusing one larger than `limit` bytes
@@ -44,6 +45,7 @@ pub fn read_scene(path: &Path, limit: u64) -> Result<FileBytes, String> {
     if size > limit {
         return Err(too_large(&name, Some(size), limit));
     }
+    #[cfg(all(unix, feature = "mapped-files"))]
     if metadata.is_file() && size >= MAP_FROM_BYTES {
         report_files_cut_short();
         if let Ok(mapped) = FileBytes::map(&file) {
@@ -62,6 +64,7 @@ pub fn read_scene(path: &Path, limit: u64) -> Result<FileBytes, String> {
 /// crash into a message and exit status 2 (a file that cannot be read).
 /// Nothing is left half written: a mapped file is only ever read while
 /// its scene is analysed, before any write begins.
+#[cfg(all(unix, feature = "mapped-files"))]
 fn report_files_cut_short() {
     static INSTALLED: std::sync::Once = std::sync::Once::new();
     INSTALLED.call_once(|| {
@@ -74,6 +77,7 @@ fn report_files_cut_short() {
     });
 }
 
+#[cfg(all(unix, feature = "mapped-files"))]
 extern "C" fn on_bus_error(_signum: c_int) {
     const MESSAGE: &[u8] =
         b"error: a scene file was cut short by another program while raykit read it; nothing was written\n";
