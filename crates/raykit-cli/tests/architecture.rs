@@ -90,6 +90,15 @@ fn the_renderer_reads_only_the_scene_model() {
 }
 
 #[test]
+fn the_linter_reads_the_scene_not_the_syntax_tree() {
+    let parser: Vec<String> = dependencies("raykit-lint")
+        .into_iter()
+        .filter(|d| d == "raykit-parser")
+        .collect();
+    assert!(parser.is_empty(), "raykit-lint depends on the parser (tests may, as a dev-dependency)");
+}
+
+#[test]
 fn only_the_language_server_knows_the_protocol() {
     for name in workspace_crates() {
         if name == "raykit-lsp" {
