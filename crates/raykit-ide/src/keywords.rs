@@ -155,7 +155,7 @@ pub const KEYWORDS: &[KeywordDoc] = &[
     doc("atmosphere", Other, "atmosphere [index] effects", "The medium around everything: an index of refraction and fog, mist or fogdeck.", &[p("index", 1)], Some("index 1")),
     doc("fog", Other, "fog r g b tr tg tb", "Fog of a colour and a per-channel thinness.", &[p("colour", 3), p("thinness", 3)], None),
     doc("mist", Other, "mist r g b tr tg tb zero scale", "Low-lying mist.", &[p("colour", 3), p("thinness", 3), p("zero height", 1), p("scale", 1)], None),
-    doc("fogdeck", Other, "fogdeck altitude offset sx sy sz chaos octaves r g b tr tg tb", "A deck of fractal fog.", &[p("altitude", 1), p("offset", 1), p("scale", XYZ), p("chaos scale", 1), p("octaves", 1), p("colour", 3), p("thinness", 3)], None),
+    doc("fogdeck", Other, "fogdeck altitude offset sx sy sz chaos octaves r g b tr tg tb", "A deck of fractal fog.", &[p("altitude", 1), p("offset", 1), p("scale", XYZ), p("chaos scale", 1), p("octaves", 1), p("colour", 3), p("thinness", 3)], Some("drawn as the rayshade 4.0 program draws it, which fogs only vertical rays (its integer `abs` makes every other slope 0); the Guide means fog beyond the deck")),
 ];
 
 /// The documentation of a keyword, if it has any.
