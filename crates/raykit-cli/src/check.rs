@@ -160,7 +160,11 @@ pub fn run(args: &CheckArgs) -> ExitCode {
             let _ = write!(out, "{}", outcome.text);
         }
         if let Some(found) = outcome.findings {
-            summary.files += 1;
+            // An unreadable file is listed, with its error, but not counted
+            // as checked.
+            if found.error.is_none() {
+                summary.files += 1;
+            }
             for finding in &found.findings {
                 match finding.severity {
                     "error" => summary.errors += 1,
@@ -293,6 +297,11 @@ fn check_one(input: Input, run: &CheckRun<'_>) -> Outcome {
     let mut analysis = match bytes {
         Ok(bytes) => analyze(&name, path.clone(), bytes, &options, &DiskLoader),
         Err(problem) => {
+            outcome.findings = Some(FileFindings {
+                path: name,
+                findings: Vec::new(),
+                error: Some(problem.clone()),
+            });
             outcome.trouble.push(problem);
             return outcome;
         }
@@ -328,6 +337,7 @@ fn check_one(input: Input, run: &CheckRun<'_>) -> Outcome {
         Format::Json | Format::Sarif | Format::Github => {}
     }
     let found = FileFindings {
+        error: None,
         path: name,
         findings: findings
             .iter()

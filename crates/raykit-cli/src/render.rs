@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use raykit_analysis::{analyze, DiskLoader};
 use raykit_diagnostics::{Diagnostic, Renderer};
-use raykit_render::{Eye, RenderError, RenderOptions, Resources, Stereo};
+use raykit_render::{Eye, OutputFormat, RenderError, RenderOptions, Resources, Stereo};
 use raykit_scene::Convention;
 
 use crate::PreprocessArgs;
@@ -25,8 +25,8 @@ pub struct RenderArgs {
     /// its includes, data files and raykit.toml are looked for.
     #[arg(long, value_name = "NAME")]
     pub stdin_filename: Option<PathBuf>,
-    /// The image to write: PNG, or PPM when the name ends in `.ppm`; `-`
-    /// writes a PNG to standard output.
+    /// The image to write, in the format its name says: PNG, PPM, JPEG
+    /// (`.jpg`, `.jpeg`) or BMP; `-` writes a PNG to standard output.
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
     /// Pixels across and up, as WIDTHxHEIGHT (instead of `screen`).
@@ -35,8 +35,8 @@ pub struct RenderArgs {
     /// Pixels across; the height follows the scene's `screen` aspect.
     #[arg(long)]
     pub width: Option<u32>,
-    /// Samples per pixel along each axis (instead of `sample`).
-    #[arg(long)]
+    /// Samples per pixel along each axis (instead of `sample`), 1 to 32.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=32))]
     pub samples: Option<u32>,
     /// One sample, no reflections or refraction, hard shadows.
     #[arg(long)]
@@ -181,6 +181,28 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         eprintln!("error: no output file: give -o FILE");
         return ExitCode::from(EXIT_TROUBLE);
     };
+    // Standard output gets a PNG; a file what its name says, or nothing.
+    let format = if output.as_os_str() == "-" {
+        Some(OutputFormat::Png)
+    } else {
+        OutputFormat::of_name(&output)
+    };
+    let Some(format) = format else {
+        eprintln!(
+            "error: cannot write {}: raykit writes {}",
+            output.display(),
+            OutputFormat::NAMES
+        );
+        return ExitCode::from(EXIT_TROUBLE);
+    };
+    let frames = scene.animation.frames.value;
+    if i64::from(args.frame) >= i64::from(frames.max(1)) {
+        eprintln!(
+            "warning: frame {} is past the scene's last, {} (`frames {frames}`); its time is extrapolated",
+            args.frame,
+            frames.max(1) - 1
+        );
+    }
     let size = args.size.or_else(|| {
         args.width.map(|width| {
             let [sx, sy] = scene.render.screen.value.map(|v| f64::from(v.max(1)));
@@ -245,18 +267,11 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             return ExitCode::from(EXIT_FAILED);
         }
     };
-    let is_ppm = output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("ppm"));
-    let bytes = if is_ppm {
-        rendered.image.encode_ppm()
-    } else {
-        match rendered.image.encode_png() {
-            Ok(bytes) => bytes,
-            Err(err) => {
-                eprintln!("error: cannot encode the image: {err}");
-                return ExitCode::from(EXIT_FAILED);
-            }
+    let bytes = match rendered.image.encode(format) {
+        Ok(bytes) => bytes,
+        Err(err) => {
+            eprintln!("error: cannot encode the image: {err}");
+            return ExitCode::from(EXIT_FAILED);
         }
     };
     let written = if output.as_os_str() == "-" {
@@ -266,7 +281,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
     };
     if let Err(err) = written {
         eprintln!("error: cannot write {}: {err}", output.display());
-        return ExitCode::from(EXIT_FAILED);
+        return ExitCode::from(EXIT_TROUBLE);
     }
     ExitCode::SUCCESS
 }

@@ -140,10 +140,12 @@ fn location(db: &SourceDb, span: Span) -> Location {
     }
 }
 
-/// The findings of one checked file.
+/// The findings of one checked file, or why it could not be read.
 pub struct FileFindings {
     pub path: String,
     pub findings: Vec<Finding>,
+    /// Why the file could not be checked; `None` when it was.
+    pub error: Option<String>,
 }
 
 #[derive(Default, Clone, Copy, Serialize)]
@@ -159,10 +161,10 @@ pub fn json(files: &[FileFindings], summary: &Summary) -> String {
     let value = json!({
         "version": JSON_VERSION,
         "tool": { "name": "raykit", "version": env!("CARGO_PKG_VERSION") },
-        "files": files.iter().map(|file| json!({
-            "path": file.path,
-            "findings": file.findings,
-        })).collect::<Vec<_>>(),
+        "files": files.iter().map(|file| match &file.error {
+            None => json!({ "path": file.path, "findings": file.findings }),
+            Some(error) => json!({ "path": file.path, "findings": file.findings, "error": error }),
+        }).collect::<Vec<_>>(),
         "summary": summary,
     });
     serde_json::to_string_pretty(&value).expect("findings serialise") + "\n"

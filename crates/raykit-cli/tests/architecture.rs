@@ -95,7 +95,10 @@ fn the_linter_reads_the_scene_not_the_syntax_tree() {
         .into_iter()
         .filter(|d| d == "raykit-parser")
         .collect();
-    assert!(parser.is_empty(), "raykit-lint depends on the parser (tests may, as a dev-dependency)");
+    assert!(
+        parser.is_empty(),
+        "raykit-lint depends on the parser (tests may, as a dev-dependency)"
+    );
 }
 
 #[test]

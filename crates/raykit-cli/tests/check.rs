@@ -540,3 +540,30 @@ fn standard_input_can_stand_for_a_named_file() {
     assert!(report.contains("scenes/mine.ray:3:1"), "{report}");
     assert!(!report.contains("include-not-found"), "{report}");
 }
+
+#[test]
+fn an_unreadable_file_is_listed_in_the_json_and_a_broken_config_said_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = raykit()
+        .args(["--format", "json", "/no/such/scene.ray"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    let json = json_of(&output);
+    let file = &json["files"][0];
+    assert_eq!(file["path"], "/no/such/scene.ray", "{json}");
+    assert!(
+        file["error"].as_str().unwrap().contains("cannot read"),
+        "{json}"
+    );
+    assert_eq!(json["summary"]["files"], 0, "{json}");
+    // Three scenes under one broken raykit.toml: its error once.
+    std::fs::write(dir.path().join("raykit.toml"), "[lint\n").unwrap();
+    for name in ["a.ray", "b.ray", "c.ray"] {
+        std::fs::write(dir.path().join(name), "sphere 1 0 0 0\n").unwrap();
+    }
+    let output = raykit().arg(dir.path()).output().unwrap();
+    let report = text(&output);
+    assert_eq!(output.status.code(), Some(2), "{report}");
+    assert_eq!(report.matches("[invalid-config]").count(), 1, "{report}");
+}

@@ -19,6 +19,10 @@ fn emacs() -> Option<&'static str> {
 #[test]
 fn eglot_gets_diagnostics_and_a_hover_and_shuts_the_server_down() {
     let Some(emacs) = emacs() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install Emacs with eglot (see .ci/run)"
+        );
         eprintln!("skipped: no emacs on PATH (apt-get install emacs-nox elpa-eglot)");
         return;
     };

@@ -265,3 +265,52 @@ fn a_scene_on_standard_input_renders_to_standard_output() {
     assert!(text(&output).contains("mine.ray:1:1"), "{}", text(&output));
     assert!(output.stdout.is_empty());
 }
+
+#[test]
+fn the_output_format_follows_the_name_and_bad_outputs_exit_2() {
+    let dir = Dir::new();
+    let scene = dir.file("s.ray", SCENE);
+    let render = |output: &str, extra: &[&str]| {
+        let mut args = vec![scene.as_str(), "-o", output, "--size", "8x8"];
+        args.extend_from_slice(extra);
+        raykit(&args)
+    };
+    for (name, magic) in [
+        ("a.png", &b"\x89PNG"[..]),
+        ("a.jpg", &b"\xff\xd8\xff"[..]),
+        ("a.JPEG", &b"\xff\xd8\xff"[..]),
+        ("a.bmp", &b"BM"[..]),
+        ("a.ppm", &b"P6"[..]),
+    ] {
+        let path = dir.path(name);
+        let output = render(path.to_str().unwrap(), &[]);
+        assert!(output.status.success(), "{name}: {}", text(&output));
+        assert!(std::fs::read(&path).unwrap().starts_with(magic), "{name}");
+    }
+    // Any other name: exit 2, the formats listed, nothing written.
+    let tga = dir.path("a.tga");
+    let output = render(tga.to_str().unwrap(), &[]);
+    assert_eq!(output.status.code(), Some(2), "{}", text(&output));
+    assert!(text(&output).contains("PNG (.png), PPM (.ppm), JPEG (.jpg, .jpeg) and BMP (.bmp)"));
+    assert!(!tga.exists());
+    // An output that cannot be written: exit 2, naming the target.
+    let output = render("/no/such/folder/a.png", &[]);
+    assert_eq!(output.status.code(), Some(2), "{}", text(&output));
+    assert!(
+        text(&output).contains("cannot write /no/such/folder/a.png"),
+        "{}",
+        text(&output)
+    );
+    // --samples outside 1..=32 is refused with its range.
+    let output = render(dir.path("b.png").to_str().unwrap(), &["--samples", "0"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(text(&output).contains("1..=32"), "{}", text(&output));
+    // A frame past the scene's last is rendered, with a warning.
+    let output = render(dir.path("c.png").to_str().unwrap(), &["--frame", "3"]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert!(
+        text(&output).contains("warning: frame 3 is past the scene's last, 0"),
+        "{}",
+        text(&output)
+    );
+}

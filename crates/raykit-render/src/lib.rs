@@ -211,6 +211,33 @@ impl Resources {
     }
 }
 
+/// The image formats `raykit render` writes.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum OutputFormat {
+    Png,
+    Ppm,
+    Jpeg,
+    Bmp,
+}
+
+impl OutputFormat {
+    /// Named in messages about a name that is none of them.
+    pub const NAMES: &'static str = "PNG (.png), PPM (.ppm), JPEG (.jpg, .jpeg) and BMP (.bmp)";
+
+    /// The format a file name asks for, by its extension; `None` for any
+    /// other.
+    pub fn of_name(name: &std::path::Path) -> Option<OutputFormat> {
+        let extension = name.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match extension.as_str() {
+            "png" => OutputFormat::Png,
+            "ppm" => OutputFormat::Ppm,
+            "jpg" | "jpeg" => OutputFormat::Jpeg,
+            "bmp" => OutputFormat::Bmp,
+            _ => return None,
+        })
+    }
+}
+
 /// A rendered picture: linear RGB, top row first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
@@ -231,9 +258,20 @@ impl Image {
     }
 
     pub fn encode_png(&self) -> Result<Vec<u8>, String> {
+        self.encode(OutputFormat::Png)
+    }
+
+    /// The picture in `format`.
+    pub fn encode(&self, format: OutputFormat) -> Result<Vec<u8>, String> {
+        let format = match format {
+            OutputFormat::Ppm => return Ok(self.encode_ppm()),
+            OutputFormat::Png => image::ImageFormat::Png,
+            OutputFormat::Jpeg => image::ImageFormat::Jpeg,
+            OutputFormat::Bmp => image::ImageFormat::Bmp,
+        };
         let mut out = std::io::Cursor::new(Vec::new());
         self.to_rgb8()
-            .write_to(&mut out, image::ImageFormat::Png)
+            .write_to(&mut out, format)
             .map_err(|err| err.to_string())?;
         Ok(out.into_inner())
     }
