@@ -192,6 +192,32 @@ fn limit_key(code: &str) -> Option<&'static str> {
 }
 
 /// Reads `path` and analyses it.
+/// Every file the scene at `path` includes, directly or through another,
+/// as its analysis finds them (canonical paths); none when it cannot be
+/// read.
+pub fn included_files(
+    path: &Path,
+    options: &PreprocessOptions,
+    loader: &dyn FileLoader,
+) -> Vec<PathBuf> {
+    let Ok(bytes) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    let mut db = SourceDb::new();
+    let name = path.display().to_string();
+    let root = db.add(SourceFile::from_bytes(
+        name,
+        Some(path.to_path_buf()),
+        bytes,
+    ));
+    let preprocessed = raykit_preprocessor::preprocess(&mut db, root, options, loader);
+    preprocessed
+        .includes
+        .iter()
+        .filter_map(|include| db.get(include.resolved?).path.as_ref()?.canonicalize().ok())
+        .collect()
+}
+
 pub fn analyze_path(path: &Path, options: &AnalysisOptions) -> std::io::Result<Analysis> {
     let loader = DiskLoader;
     let bytes = loader.load(path)?;

@@ -82,6 +82,9 @@ enum Input {
     /// that applies to the current folder.
     Stdin,
     File(PathBuf),
+    /// Found in a folder: checked through the files that include it, if
+    /// any does, rather than on its own.
+    Found(PathBuf),
 }
 
 /// What checking one file produced.
@@ -118,8 +121,10 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         args.paths.clone()
     };
     let (inputs, mut trouble) = collect_inputs(&paths, args.fix);
+    let workspace = Workspace::new(args.preprocess.overrides(args.frame));
+    let inputs = without_fragments(inputs, &workspace);
     let run = CheckRun {
-        workspace: Workspace::new(args.preprocess.overrides(args.frame)),
+        workspace,
         fix: args.fix,
         format,
         color,
@@ -214,6 +219,43 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     }
 }
 
+/// The inputs less the files found in a folder that another input includes
+/// (a fragment such as `materials.ray`): they are checked through the
+/// files that include them, where their names mean something. A file
+/// named on the command line is always checked.
+fn without_fragments(inputs: Vec<Input>, workspace: &Workspace) -> Vec<Input> {
+    if !inputs.iter().any(|input| matches!(input, Input::Found(_))) {
+        return inputs;
+    }
+    let included: std::collections::HashSet<PathBuf> = inputs
+        .par_iter()
+        .filter_map(|input| match input {
+            Input::File(path) | Input::Found(path) => Some(path),
+            Input::Stdin => None,
+        })
+        .flat_map_iter(|path| included_by(path, workspace))
+        .collect();
+    inputs
+        .into_iter()
+        .filter(|input| match input {
+            Input::Found(path) => path
+                .canonicalize()
+                .map_or(true, |path| !included.contains(&path)),
+            _ => true,
+        })
+        .collect()
+}
+
+/// The files the scene at `path` includes, found as its check finds them.
+fn included_by(path: &Path, workspace: &Workspace) -> Vec<PathBuf> {
+    match workspace.for_scene(path) {
+        Ok(settings) => {
+            raykit_analysis::included_files(path, &settings.analysis.preprocess, &DiskLoader)
+        }
+        Err(_) => Vec::new(),
+    }
+}
+
 /// The scenes named: files as given, folders searched for `*.ray` (hidden
 /// folders skipped), `-` read from standard input once.
 fn collect_inputs(paths: &[PathBuf], fix: bool) -> (Vec<Input>, Vec<String>) {
@@ -239,7 +281,7 @@ fn collect_inputs(paths: &[PathBuf], fix: bool) -> (Vec<Input>, Vec<String>) {
                         if entry.file_type().is_file()
                             && entry.path().extension().is_some_and(|ext| ext == "ray") =>
                     {
-                        inputs.push(Input::File(entry.into_path()))
+                        inputs.push(Input::Found(entry.into_path()))
                     }
                     Ok(_) => {}
                     Err(err) => trouble.push(format!("cannot read {}: {err}", path.display())),
@@ -267,7 +309,7 @@ fn check_one(input: Input, run: &CheckRun<'_>) -> Outcome {
             let (name, located) = crate::files::stdin_location(run.stdin_filename);
             (name, located, true)
         }
-        Input::File(path) => (path.display().to_string(), Some(path), false),
+        Input::File(path) | Input::Found(path) => (path.display().to_string(), Some(path), false),
     };
     let loaded = match &path {
         Some(path) => workspace.for_scene(path),

@@ -207,7 +207,8 @@ fn examples_snapshot() {
     }
     let expected = std::fs::read_to_string(&snapshot).unwrap_or_default();
     assert_eq!(lines, expected, "findings over the examples changed");
-    assert_eq!(report["summary"]["files"], 14);
+    // ashtray.def.ray and glass.def.ray are checked through their includers.
+    assert_eq!(report["summary"]["files"], 12);
 }
 
 #[test]
@@ -566,4 +567,50 @@ fn an_unreadable_file_is_listed_in_the_json_and_a_broken_config_said_once() {
     let report = text(&output);
     assert_eq!(output.status.code(), Some(2), "{report}");
     assert_eq!(report.matches("[invalid-config]").count(), 1, "{report}");
+}
+
+#[test]
+fn a_fragment_in_a_folder_is_checked_through_its_includer() {
+    let dir = tempfile::tempdir().unwrap();
+    // The fragment defines a surface and holds one broken item.
+    std::fs::write(
+        dir.path().join("part.ray"),
+        "surface red diffuse 1 0 0\nsphere red 1 0 0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("main.ray"),
+        "eyep 0 -10 0\nlight 1 point 0 0 5\n#include \"part.ray\"\nsphere red 1 2 0 0\n",
+    )
+    .unwrap();
+    let output = raykit()
+        .args(["--format", "json"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let json = json_of(&output);
+    let files: Vec<&str> = json["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["path"].as_str().unwrap())
+        .collect();
+    // Only the includer is checked; the fragment's error is found once,
+    // through it, and the fragment gets no no-light or default-eye.
+    assert_eq!(files.len(), 1, "{json}");
+    assert!(files[0].ends_with("main.ray"), "{json}");
+    let codes: Vec<&str> = json["files"][0]["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["code"].as_str().unwrap())
+        .collect();
+    assert_eq!(codes, ["syntax"], "{json}");
+    // Named on its own, the fragment is checked on its own.
+    let output = raykit().arg(dir.path().join("part.ray")).output().unwrap();
+    let report = text(&output);
+    assert!(
+        report.contains("part.ray:2:1") && report.contains("in 1 file"),
+        "{report}"
+    );
 }
