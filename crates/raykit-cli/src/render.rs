@@ -159,6 +159,16 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         let mut renderer = Renderer::new(&analysis.db, color);
         let mut err = std::io::stderr().lock();
         for diagnostic in diagnostics {
+            // A problem of the options, not of the scene (a stereo render
+            // without a separation, an image too large), has no place in
+            // the file to point at.
+            if diagnostic.span == raykit_span::Span::default() {
+                let _ = writeln!(err, "error: {}", diagnostic.message);
+                for note in &diagnostic.notes {
+                    let _ = writeln!(err, "  note: {note}");
+                }
+                continue;
+            }
             let _ = err.write_all(renderer.render(diagnostic).as_bytes());
         }
     };
@@ -229,19 +239,33 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         resources: Resources::new(search),
         ..RenderOptions::default()
     };
-    let show_progress = std::io::stderr().is_terminal();
+    // One bar for the whole render, on a terminal only: each eye's trace
+    // reports its own rows from 0 (a first sample of each, then the
+    // strata), so an anaglyph's second eye goes on where the first ended.
+    let eyes: u64 = if stereo == Some(Stereo::Anaglyph) {
+        2
+    } else {
+        1
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        indicatif::ProgressBar::new(0).with_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:30} {percent:>3}% of the rows, {eta} left",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        )
+    });
+    let traced = std::sync::atomic::AtomicU64::new(0);
     let progress = |done: u32, total: u32| {
-        if show_progress {
-            let width = 30;
-            let filled = (done as usize * width) / total.max(1) as usize;
-            eprint!(
-                "\r[{}{}] {done}/{total} rows",
-                "#".repeat(filled),
-                " ".repeat(width - filled)
-            );
-            if done == total {
-                eprintln!();
-            }
+        let Some(bar) = &bar else {
+            return;
+        };
+        bar.set_length(eyes * u64::from(total));
+        let eye = traced.load(std::sync::atomic::Ordering::Relaxed) / u64::from(total.max(1));
+        let at = eye * u64::from(total) + u64::from(done);
+        traced.fetch_max(at, std::sync::atomic::Ordering::Relaxed);
+        if at > bar.position() {
+            bar.set_position(at);
         }
     };
     let rendered = render_within(
@@ -249,6 +273,9 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         &render_options,
         |options: &RenderOptions| raykit_render::render(scene, options, &progress),
     );
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
     let rendered = match rendered {
         Ok(rendered) => rendered,
         Err(RenderError::Invalid(diagnostics)) => {

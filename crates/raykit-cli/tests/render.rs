@@ -146,6 +146,16 @@ fn stereo_needs_a_separation_and_takes_one_from_the_command_line() {
         "{}",
         text(&output)
     );
+    // A problem of the options points at no line of the scene.
+    assert!(!text(&output).contains("s.ray:1:1"), "{}", text(&output));
+    let output = raykit(&[&scene, "-o", out, "--size", "64x64", "--max-pixels", "100"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        text(&output).contains("more than the limit of 100 pixels"),
+        "{}",
+        text(&output)
+    );
+    assert!(!text(&output).contains("s.ray:1:1"), "{}", text(&output));
     for args in [["--eye", "right"], ["--stereo", "anaglyph"]] {
         let output = raykit(&[
             &scene, "-o", out, "--size", "8x8", "--eyesep", "0.5", args[0], args[1],
@@ -313,4 +323,48 @@ fn the_output_format_follows_the_name_and_bad_outputs_exit_2() {
         "{}",
         text(&output)
     );
+}
+
+#[test]
+fn one_progress_bar_that_only_grows_on_a_terminal() {
+    // `script` gives the render a terminal for its standard error.
+    let Ok(found) = std::process::Command::new("script")
+        .arg("--version")
+        .output()
+    else {
+        eprintln!("skipped: no `script` (util-linux) for a terminal");
+        return;
+    };
+    assert!(found.status.success());
+    let dir = Dir::new();
+    let scene = dir.file(
+        "s.ray",
+        "eyep 0 -8 0 light 1 point 0 -8 5\nsphere 1 0 0 0\neyesep 0.3\n",
+    );
+    let out = dir.path("out.png");
+    let command = format!(
+        "{} render {scene} -o {} --size 160x160 --stereo anaglyph",
+        env!("CARGO_BIN_EXE_raykit"),
+        out.display()
+    );
+    let output = std::process::Command::new("script")
+        .args(["-qec", &command, "/dev/null"])
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", text(&output));
+    let shown = String::from_utf8_lossy(&output.stdout).replace('\r', "\n");
+    let percents: Vec<u32> = shown
+        .lines()
+        .filter_map(|line| {
+            line.split("% of the rows")
+                .next()?
+                .split_whitespace()
+                .last()?
+                .parse()
+                .ok()
+        })
+        .collect();
+    assert!(percents.len() > 3, "{shown}");
+    // Both eyes of the anaglyph on one bar, which never goes back.
+    assert!(percents.windows(2).all(|w| w[0] <= w[1]), "{percents:?}");
 }
