@@ -510,9 +510,26 @@ fn the_conventions_users_expect_of_a_linter() {
         "{report}"
     );
     assert!(!report.contains("s.ray:3:8"), "{report}");
-    // NO_COLOR: no escape codes even where colour would be chosen; here
-    // standard output is a pipe, so only --color=always shows the effect
-    // of the flag winning over the variable.
+    // NO_COLOR: on a terminal (script's), colour unless NO_COLOR is set;
+    // --color=always wins over it.
+    if std::process::Command::new("script")
+        .arg("--version")
+        .output()
+        .is_ok()
+    {
+        let on_terminal = |env: &[(&str, &str)]| {
+            let command = format!("{} check --color=auto s.ray", env!("CARGO_BIN_EXE_raykit"));
+            let output = Command::new("script")
+                .args(["-qec", &command, "/dev/null"])
+                .current_dir(dir.path())
+                .envs(env.iter().copied())
+                .output()
+                .unwrap();
+            String::from_utf8_lossy(&output.stdout).contains('\u{1b}')
+        };
+        assert!(on_terminal(&[]), "colour on a terminal");
+        assert!(!on_terminal(&[("NO_COLOR", "1")]), "NO_COLOR honoured");
+    }
     let output = run_in(dir.path(), &["--color=always"], b"", &[("NO_COLOR", "1")]);
     assert!(String::from_utf8_lossy(&output.stdout).contains('\u{1b}'));
 }
