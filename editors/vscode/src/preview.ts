@@ -11,7 +11,7 @@ import * as vscode from "vscode";
 import { LanguageClient } from "vscode-languageclient/node";
 
 /// The pause after a keystroke before the picture is rendered anew.
-const DEBOUNCE_MS = 60;
+const DEBOUNCE_MS = 30;
 /// The coarse pass's share of the full width.
 const COARSE = 4;
 

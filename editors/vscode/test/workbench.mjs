@@ -183,7 +183,7 @@ try {
       await page.waitForTimeout(500);
       await page.keyboard.press("Enter");
       await pictureOf(name);
-      await page.locator(".editor-instance .view-line").first().click();
+      // Quick open leaves the focus in the scene's editor.
       await page.keyboard.press("Control+End");
       await measurePreviewLatency(name);
     }
