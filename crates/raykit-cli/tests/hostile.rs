@@ -353,7 +353,8 @@ fn a_screen_of_a_million_squared_is_refused_by_the_renderer() {
     let run = scenes.raykit(&["render", "huge.ray", "-o", "out.png"]);
     run.assert_exit(1);
     run.assert_says("[image-too-large] Error: a 1000000 x 1000000 image is more than the limit of 67108864 pixels");
-    run.assert_says("huge.ray:");
+    // At the `screen` line that asks for it.
+    run.assert_says("huge.ray:3:1");
     assert!(!scenes.path("out.png").exists());
     let run = scenes.check("huge.ray");
     run.assert_exit(0);

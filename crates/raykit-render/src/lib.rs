@@ -395,9 +395,15 @@ pub fn render(
     let width = region.x[1] - region.x[0];
     let height = region.y[1] - region.y[0];
     if u64::from(width) * u64::from(height) > options.max_pixels {
+        // The scene's `screen` when it decides the size; else the size
+        // asked for, which has no place in the scene.
+        let at = match options.size {
+            None => scene.render.screen.set_at.unwrap_or_default(),
+            Some(_) => Span::default(),
+        };
         return Err(RenderError::Invalid(vec![Diagnostic::error(
             "image-too-large",
-            Span::default(),
+            at,
             format!(
                 "a {width} x {height} image is more than the limit of {} pixels",
                 options.max_pixels
