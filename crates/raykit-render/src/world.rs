@@ -30,6 +30,20 @@ pub struct Placement {
     /// The inverse transpose of the object-to-world linear part: takes
     /// normals to the world.
     pub normal_to_world: DMat3,
+    /// The object-to-world linear part: takes directions on the surface
+    /// (where a uv texture's u grows) to the world.
+    pub world_from_object: DMat3,
+}
+
+impl Placement {
+    /// The placement of an object put in the world by `world_from_object`.
+    pub fn of(world_from_object: &DAffine3) -> Placement {
+        Placement {
+            object_from_world: world_from_object.inverse(),
+            normal_to_world: world_from_object.matrix3.inverse().transpose(),
+            world_from_object: world_from_object.matrix3,
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -222,7 +236,7 @@ impl Leaf {
         let hit = self.shape.hit(traced, t_min, t_max, self.with_uv)?;
         let u_direction = if self.with_uv {
             let local = self.shape.u_direction(traced.at(hit.t));
-            placement.map_or(local, |p| p.object_from_world.matrix3.inverse() * local)
+            placement.map_or(local, |p| p.world_from_object * local)
         } else {
             DVec3::X
         };
@@ -623,12 +637,7 @@ impl Lowering<'_> {
             (Err(_), _) => return None,
         };
         let matrix = context.world_from_node;
-        let placement = (matrix != DAffine3::IDENTITY).then(|| {
-            Box::new(Placement {
-                object_from_world: matrix.inverse(),
-                normal_to_world: matrix.matrix3.inverse().transpose(),
-            })
-        });
+        let placement = (matrix != DAffine3::IDENTITY).then(|| Box::new(Placement::of(&matrix)));
         if placement
             .as_ref()
             .is_some_and(|p| !p.object_from_world.is_finite())
@@ -654,15 +663,10 @@ impl Lowering<'_> {
             surface: self.scene.surface(context.surface).attributes,
             textures,
         });
-        let motion: Option<Box<[Placement]>> = context.moving.as_ref().map(|moments| {
-            moments
-                .iter()
-                .map(|m| Placement {
-                    object_from_world: m.inverse(),
-                    normal_to_world: m.matrix3.inverse().transpose(),
-                })
-                .collect()
-        });
+        let motion: Option<Box<[Placement]>> = context
+            .moving
+            .as_ref()
+            .map(|moments| moments.iter().map(Placement::of).collect());
         if motion
             .as_ref()
             .is_some_and(|m| m.iter().any(|p| !p.object_from_world.is_finite()))
